@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Create .venv and install SMI Console into it (plus the dev tools with --dev).
+# Usage: bash scripts/setup.sh [--dev] [--editable]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dev=0; editable=0
+for a in "$@"; do
+  case "$a" in
+    --dev) dev=1 ;;
+    --editable) editable=1 ;;
+    *) echo "setup.sh: unknown option $a (valid: --dev --editable)" >&2; exit 2 ;;
+  esac
+done
+PY=${PYTHON:-python3}
+"$PY" -c 'import sys; assert sys.version_info >= (3, 11), "Python >= 3.11 is required (MuJoCo wheels)"'
+[ -x .venv/bin/python ] || "$PY" -m venv .venv
+.venv/bin/python -m pip install -q --upgrade pip
+# torch is pinned to the CPU build (the README explains why).
+target="."
+[ "$editable" = 1 ] && target="-e ."
+.venv/bin/python -m pip install -q torch==2.13.0
+.venv/bin/python -m pip install -q $target
+if [ "$dev" = 1 ]; then
+  .venv/bin/python -m pip install -q "pytest>=8" "ruff>=0.6" "httpx>=0.27" "playwright>=1.45"
+fi
+echo "installed: $(.venv/bin/smi-console --version)"

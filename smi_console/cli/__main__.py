@@ -1,0 +1,3 @@
+from smi_console.cli import main
+
+raise SystemExit(main())
