@@ -1,0 +1,147 @@
+"""Figures and the markdown summary of an experiment, from its job results."""
+
+from __future__ import annotations
+
+import json
+import platform
+from collections import defaultdict
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smi_console.experiments.jobs import JobResult
+
+
+def by_condition(results: Sequence[JobResult]) -> dict[str, list[JobResult]]:
+    """Group results by condition, keeping the first-seen condition order."""
+    groups: dict[str, list[JobResult]] = defaultdict(list)
+    for r in results:
+        groups[r.job.condition].append(r)
+    return dict(groups)
+
+
+def condition_table(results: Sequence[JobResult], metric: str = "val_acc") -> list[dict[str, Any]]:
+    """Per condition: seeds, mean, std, min and max of a final metric."""
+    rows = []
+    for cond, rs in by_condition(results).items():
+        vals = np.array([r.metrics[metric] for r in rs], dtype=float)
+        rows.append(
+            {
+                "condition": cond,
+                "seeds": len(rs),
+                "mean": float(vals.mean()),
+                "std": float(vals.std(ddof=1)) if len(vals) > 1 else 0.0,
+                "min": float(vals.min()),
+                "max": float(vals.max()),
+            }
+        )
+    return rows
+
+
+def plot_curves(
+    results: Sequence[JobResult],
+    out_png: Path,
+    *,
+    title: str,
+    curve: str = "val_acc",
+    reference: float | None = 0.95,
+) -> Path:
+    """Mean and spread (min–max band, ±1 std darker) over seeds per condition, like Fig. 5/7."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2), dpi=120)
+    for cond, rs in by_condition(results).items():
+        n = min(len(r.curves[curve]) for r in rs)
+        y = np.array([r.curves[curve][:n] for r in rs], dtype=float)
+        x = np.arange(1, n + 1)
+        mean, std = y.mean(0), y.std(0)
+        (line,) = ax.plot(x, mean, label=f"{cond} (n={len(rs)})", lw=1.8)
+        ax.fill_between(x, y.min(0), y.max(0), color=line.get_color(), alpha=0.12, lw=0)
+        ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.25, lw=0)
+    if reference is not None:
+        ax.axhline(reference, ls="--", color="k", lw=1, label=f"{reference:.0%}")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("validation ACC" if curve == "val_acc" else curve)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_png)
+    plt.close(fig)
+    return out_png
+
+
+def environment() -> dict[str, str]:
+    """Machine and versions, for the summary."""
+    import mujoco
+    import torch
+
+    from smi_console import __version__
+
+    return {
+        "machine": f"{platform.node()} ({platform.machine()}, {platform.processor() or 'cpu'})",
+        "python": platform.python_version(),
+        "smi_console": __version__,
+        "torch": torch.__version__,
+        "mujoco": mujoco.__version__,
+        "cuda": str(torch.cuda.is_available()),
+    }
+
+
+def write_summary(
+    out_dir: Path,
+    *,
+    name: str,
+    title: str,
+    results: Sequence[JobResult],
+    command: str,
+    seconds: float,
+    figures: Sequence[Path],
+    notes: str = "",
+    metric: str = "val_acc",
+) -> Path:
+    """Write ``summary.md`` and ``curves.json`` for an experiment; returns the markdown path."""
+    out_dir = Path(out_dir)
+    rows = condition_table(results, metric)
+    curves = {
+        r.job.key: {"condition": r.job.condition, "seed": r.job.seed, **r.curves, **r.metrics}
+        for r in results
+    }
+    (out_dir / "curves.json").write_text(json.dumps(curves, indent=1))
+    env = environment()
+    lines = [
+        f"# {title}",
+        "",
+        f"Final {metric} per condition (mean ± std over seeds):",
+        "",
+        "| condition | seeds | mean | std | min | max |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['condition']} | {row['seeds']} | {row['mean']:.4f} | {row['std']:.4f} "
+            f"| {row['min']:.4f} | {row['max']:.4f} |"
+        )
+    lines += ["", *(f"![{Path(f).stem}]({Path(f).name})" for f in figures), ""]
+    if notes:
+        lines += [notes, ""]
+    lines += [
+        "## Provenance",
+        "",
+        f"- command: `{command}`",
+        f"- duration: {seconds / 60:.1f} min of wall time for the jobs run now "
+        f"({sum(r.seconds for r in results) / 60:.1f} min summed over all jobs)",
+        *(f"- {k}: {v}" for k, v in env.items()),
+        "",
+    ]
+    path = out_dir / "summary.md"
+    path.write_text("\n".join(lines))
+    (out_dir / "table.json").write_text(json.dumps({"name": name, "rows": rows}, indent=1))
+    return path
