@@ -1,0 +1,237 @@
+"""From class probabilities to the eight commands of one patch (paper eqs. 9-10).
+
+Each patch operates its own side of the robot. For command ``i`` with the class pair
+``(c_i+, c_i-)``::
+
+    a_i = k_i * F_t * (p(c_i+) - p(c_i-))
+
+where ``p`` is the classifier output averaged over the last ``window`` 100 Hz steps with
+equal weights, and ``F_t`` the magnitude of the patch's pseudo-force averaged over the same
+steps. A per-command deadzone and saturation follow. Commands are produced at
+``rate_hz`` (20 Hz by default: one command per 5 frames).
+
+The gains, deadzones, saturations and the class-to-command table live in
+``mapping.toml`` beside this module (documented there); :meth:`MappingConfig.load` reads it
+or any file of the same form.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections import deque
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS, NO_TOUCH, class_index
+from smi_console.errors import ConfigError, ShapeError, UnknownNameError, check_choice
+from smi_console.skin.frame import Side, side_index
+
+COMMAND_NAMES: tuple[str, ...] = ("vx", "vy", "vz", "wx", "wy", "wz", "gripper", "wheel")
+N_COMMANDS = len(COMMAND_NAMES)
+DEFAULT_MAPPING_PATH = Path(__file__).with_name("mapping.toml")
+DeadzoneMode = Literal["shift", "cut"]
+DEADZONE_MODES: tuple[DeadzoneMode, ...] = ("shift", "cut")
+# Sign applied to each command on the left side: the mirror image across the sagittal
+# plane flips the lateral linear axis (vy) and the angular axes that are not lateral
+# (wx, wz, which are pseudo-vectors).
+MIRROR_SIGNS = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class MappingConfig:
+    """Gains, deadzones, saturations and the class table of the mapping.
+
+    Attributes:
+        rate_hz: command rate (Hz); the classifier runs at 100 Hz.
+        window: number of classifier steps averaged per command (equal weights).
+        deadzone_mode: ``shift`` (continuous, reduced by the deadzone) or ``cut``.
+        positive: per command, the class slug that drives it positive.
+        negative: per command, the class slug that drives it negative.
+        gains: per command ``k_i`` (command unit per newton).
+        deadzones: per command, magnitudes at or below this become 0 (command unit).
+        saturations: per command, the largest magnitude sent (command unit).
+    """
+
+    rate_hz: float = 20.0
+    window: int = 5
+    deadzone_mode: DeadzoneMode = "shift"
+    positive: tuple[str, ...] = ()
+    negative: tuple[str, ...] = ()
+    gains: tuple[float, ...] = ()
+    deadzones: tuple[float, ...] = ()
+    saturations: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        check_choice("deadzone mode", self.deadzone_mode, DEADZONE_MODES)
+        if not 0 < self.rate_hz <= 100:
+            raise ConfigError(f"rate_hz must be in (0, 100] Hz, got {self.rate_hz}")
+        if self.window < 1:
+            raise ConfigError(f"window must be >= 1 step, got {self.window}")
+        for name in ("positive", "negative", "gains", "deadzones", "saturations"):
+            if len(getattr(self, name)) != N_COMMANDS:
+                raise ConfigError(
+                    f"{name}: need one entry per command {COMMAND_NAMES}, got {len(getattr(self, name))}"
+                )
+        for slug in self.positive + self.negative:
+            class_index(slug)
+        for i, n in enumerate(COMMAND_NAMES):
+            if self.positive[i] == self.negative[i]:
+                raise ConfigError(f"command {n}: positive and negative class are the same")
+            if self.gains[i] < 0 or self.deadzones[i] < 0 or self.saturations[i] <= 0:
+                raise ConfigError(
+                    f"command {n}: need gain >= 0, deadzone >= 0 and saturation > 0, got "
+                    f"{self.gains[i]}, {self.deadzones[i]}, {self.saturations[i]}"
+                )
+
+    @property
+    def steps_per_command(self) -> int:
+        """Number of 100 Hz frames between two commands."""
+        return max(1, round(100.0 / self.rate_hz))
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> MappingConfig:
+        """Read a mapping file (default: the ``mapping.toml`` shipped with the package).
+
+        Raises:
+            ConfigError: the file is missing, not TOML, or a value is invalid.
+            UnknownNameError: a command or class name is not known.
+        """
+        path = DEFAULT_MAPPING_PATH if path is None else Path(path)
+        try:
+            doc = tomllib.loads(path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ConfigError(f"cannot read mapping file {path}: {exc}") from exc
+        cmds = doc.get("commands", {})
+        for name in cmds:
+            if name not in COMMAND_NAMES:
+                raise UnknownNameError("command", name, COMMAND_NAMES)
+        missing = [n for n in COMMAND_NAMES if n not in cmds]
+        if missing:
+            raise ConfigError(f"{path}: missing [commands.X] tables for {missing}")
+        rows = [cmds[n] for n in COMMAND_NAMES]
+        need = ("positive", "negative", "gain", "saturation")
+        for n, r in zip(COMMAND_NAMES, rows, strict=True):
+            lacking = [k for k in need if k not in r]
+            if lacking:
+                raise ConfigError(f"{path}: [commands.{n}] needs {need}; missing {lacking}")
+        return cls(
+            rate_hz=float(doc.get("rate_hz", 20.0)),
+            window=int(doc.get("window", 5)),
+            deadzone_mode=doc.get("deadzone_mode", "shift"),
+            positive=tuple(str(r["positive"]) for r in rows),
+            negative=tuple(str(r["negative"]) for r in rows),
+            gains=tuple(float(r["gain"]) for r in rows),
+            deadzones=tuple(float(r.get("deadzone", 0.0)) for r in rows),
+            saturations=tuple(float(r["saturation"]) for r in rows),
+        )
+
+
+def pair_matrix(config: MappingConfig, classes: tuple[str, ...] = CLASS_SLUGS) -> np.ndarray:
+    """``(8, n_classes)`` matrix ``D`` with ``D @ p = p(c+) - p(c-)`` per command."""
+    d = np.zeros((N_COMMANDS, len(classes)))
+    for i in range(N_COMMANDS):
+        d[i, class_index(config.positive[i], classes)] += 1.0
+        d[i, class_index(config.negative[i], classes)] -= 1.0
+    return d
+
+
+def shape_commands(raw: np.ndarray, config: MappingConfig) -> np.ndarray:
+    """Apply the per-command deadzone and saturation to ``raw`` (..., 8)."""
+    dz = np.asarray(config.deadzones)
+    sat = np.asarray(config.saturations)
+    mag = np.abs(raw)
+    if config.deadzone_mode == "shift":
+        mag = np.maximum(mag - dz, 0.0)
+    else:
+        mag = np.where(mag <= dz, 0.0, mag)
+    return np.sign(raw) * np.minimum(mag, sat)
+
+
+def map_command(
+    probs: np.ndarray,
+    force_n: float,
+    side: Side,
+    config: MappingConfig,
+    classes: tuple[str, ...] = CLASS_SLUGS,
+) -> np.ndarray:
+    """The eight commands of one side from (averaged) probabilities and ``|F_t|``.
+
+    Args:
+        probs: ``(n_classes,)`` class probabilities (already averaged).
+        force_n: pseudo-force magnitude in newtons (>= 0).
+        side: the patch, hence the robot side; the left side is mirrored.
+        config: gains, deadzones, saturations and the class table.
+        classes: order of ``probs`` (the classifier's class list).
+
+    Returns:
+        ``(8,)`` commands in the order of :data:`COMMAND_NAMES`, in the side's command
+        frame (see docs/teleop.md).
+    """
+    side_index(side)
+    probs = np.asarray(probs, dtype=np.float64)
+    if probs.shape != (len(classes),):
+        raise ShapeError(f"probs: expected ({len(classes)},), got {probs.shape}")
+    diff = pair_matrix(config, classes) @ probs
+    raw = np.asarray(config.gains) * max(float(force_n), 0.0) * diff
+    out = shape_commands(raw, config)
+    return out * MIRROR_SIGNS if side == "left" else out
+
+
+class Mapper:
+    """Stateful mapping for both patches: averages the last ``window`` steps.
+
+    Call :meth:`push` at every 100 Hz tick with both patches' probabilities and forces;
+    :meth:`command` returns the ``(2, 8)`` commands from the current window (rows: left,
+    right). The owner decides when to call it (every :attr:`MappingConfig.steps_per_command`
+    ticks).
+    """
+
+    def __init__(
+        self, config: MappingConfig | None = None, classes: tuple[str, ...] = CLASS_SLUGS
+    ) -> None:
+        self.config = config or MappingConfig.load()
+        self.classes = tuple(classes)
+        self._pairs = pair_matrix(self.config, self.classes)
+        self._probs: deque[np.ndarray] = deque(maxlen=self.config.window)
+        self._force: deque[np.ndarray] = deque(maxlen=self.config.window)
+
+    def reset(self) -> None:
+        """Forget the averaging window."""
+        self._probs.clear()
+        self._force.clear()
+
+    def push(self, probs: np.ndarray, force_n: np.ndarray) -> None:
+        """Add one tick: ``probs`` ``(2, n_classes)``, ``force_n`` ``(2,)`` newtons."""
+        probs = np.asarray(probs, dtype=np.float64)
+        force_n = np.asarray(force_n, dtype=np.float64)
+        if probs.shape != (2, len(self.classes)) or force_n.shape != (2,):
+            raise ShapeError(
+                f"push: expected probs (2, {len(self.classes)}) and force (2,), got "
+                f"{probs.shape} and {force_n.shape}"
+            )
+        self._probs.append(probs)
+        self._force.append(force_n)
+
+    def averaged(self) -> tuple[np.ndarray, np.ndarray]:
+        """The window means: probabilities ``(2, n_classes)`` and forces ``(2,)``."""
+        if not self._probs:
+            p = np.zeros((2, len(self.classes)))
+            if NO_TOUCH in self.classes:
+                p[:, self.classes.index(NO_TOUCH)] = 1.0
+            return p, np.zeros(2)
+        return np.mean(self._probs, axis=0), np.mean(self._force, axis=0)
+
+    def command(self) -> np.ndarray:
+        """``(2, 8)`` commands (rows left, right) from the current window."""
+        probs, force = self.averaged()
+        gains = np.asarray(self.config.gains)
+        out = np.empty((2, N_COMMANDS))
+        for row, side in enumerate(("left", "right")):
+            raw = gains * max(float(force[row]), 0.0) * (self._pairs @ probs[row])
+            out[row] = shape_commands(raw, self.config)
+            if side == "left":
+                out[row] *= MIRROR_SIGNS
+        return out

@@ -1,0 +1,123 @@
+import numpy as np
+import pytest
+
+from smi_console.classes import CLASS_SLUGS, class_index
+from smi_console.control.force import K_F_USED, force_magnitude
+from smi_console.control.mapping import (
+    COMMAND_NAMES,
+    MIRROR_SIGNS,
+    Mapper,
+    DEFAULT_MAPPING_PATH,
+    MappingConfig,
+    map_command,
+    shape_commands,
+)
+from smi_console.errors import ConfigError, UnknownNameError
+
+CFG = MappingConfig.load()
+
+
+def onehot(slug: str) -> np.ndarray:
+    p = np.zeros(len(CLASS_SLUGS))
+    p[class_index(slug)] = 1.0
+    return p
+
+
+def test_default_file_loads_with_eight_commands_at_20_hz_over_5_steps():
+    assert CFG.rate_hz == 20.0 and CFG.window == 5 and CFG.steps_per_command == 5
+    assert len(CFG.positive) == len(COMMAND_NAMES) == 8
+    # every moving class drives exactly one command
+    used = sorted(CFG.positive + CFG.negative)
+    assert used == sorted(s for s in CLASS_SLUGS if s != "no-touch")
+
+
+@pytest.mark.parametrize("i", range(8))
+def test_each_positive_class_drives_its_command_positive_and_the_negative_one_negative(i):
+    f = 8.0
+    up = map_command(onehot(CFG.positive[i]), f, "right", CFG)
+    down = map_command(onehot(CFG.negative[i]), f, "right", CFG)
+    expected = min(CFG.gains[i] * f - CFG.deadzones[i], CFG.saturations[i])
+    assert up[i] == pytest.approx(expected)
+    assert down[i] == pytest.approx(-expected)
+    others = np.delete(np.arange(8), i)
+    assert np.all(up[others] == 0) and np.all(down[others] == 0)
+
+
+def test_no_touch_gives_no_command():
+    assert np.all(map_command(onehot("no-touch"), 20.0, "right", CFG) == 0)
+
+
+def test_command_grows_linearly_with_the_pseudo_force_until_saturation():
+    p = onehot("torque-right")
+    a1 = map_command(p, 2.0, "right", CFG)[0] + CFG.deadzones[0]
+    a2 = map_command(p, 4.0, "right", CFG)[0] + CFG.deadzones[0]
+    assert a2 == pytest.approx(2 * a1)
+    assert map_command(p, 1e4, "right", CFG)[0] == pytest.approx(CFG.saturations[0])
+    assert map_command(p, 0.0, "right", CFG)[0] == 0.0
+
+
+def test_probability_difference_is_what_moves():
+    p = 0.6 * onehot("torque-right") + 0.4 * onehot("torque-left")
+    a = map_command(p, 5.0, "right", CFG)[0]
+    assert a == pytest.approx(CFG.gains[0] * 5.0 * 0.2 - CFG.deadzones[0])
+
+
+def test_deadzone_modes_shift_and_cut():
+    cfg_cut = MappingConfig(**{**CFG.__dict__, "deadzone_mode": "cut"})
+    raw = np.array([0.003, 0.005, 0.2, -0.05, 0.01, 0.0, 0.0, 0.0])
+    shift = shape_commands(raw, CFG)
+    cut = shape_commands(raw, cfg_cut)
+    assert shift[0] == 0 and cut[0] == 0  # inside the 0.004 deadzone
+    assert shift[1] == pytest.approx(0.001) and cut[1] == pytest.approx(0.005)
+    assert shift[2] == pytest.approx(0.10) and cut[2] == pytest.approx(0.10)  # saturated
+    assert shift[3] == pytest.approx(-0.03)  # wx deadzone 0.02
+
+
+def test_left_side_is_the_mirror_image():
+    for slug in ("torque-forward", "grab-right", "grab-anticlock", "torque-right"):
+        r = map_command(onehot(slug), 6.0, "right", CFG)
+        l = map_command(onehot(slug), 6.0, "left", CFG)
+        np.testing.assert_allclose(l, r * MIRROR_SIGNS)
+    assert MIRROR_SIGNS[COMMAND_NAMES.index("vy")] == -1
+    assert MIRROR_SIGNS[COMMAND_NAMES.index("wheel")] == 1
+
+
+def test_mapper_averages_the_last_five_steps_with_equal_weights():
+    m = Mapper(CFG)
+    nt = onehot("no-touch")
+    tr = onehot("torque-right")
+    for _ in range(10):
+        m.push(np.stack([nt, nt]), np.array([5.0, 5.0]))
+    for k in range(1, 6):
+        m.push(np.stack([nt, tr]), np.array([5.0, 5.0]))
+        probs, _ = m.averaged()
+        assert probs[1, class_index("torque-right")] == pytest.approx(k / 5)
+    cmd = m.command()
+    assert cmd[1, 0] == pytest.approx(CFG.gains[0] * 5.0 - CFG.deadzones[0])
+    assert np.all(cmd[0] == 0)
+
+
+def test_mapper_without_data_commands_nothing():
+    assert np.all(Mapper(CFG).command() == 0)
+
+
+def test_bad_mapping_files_raise_errors_that_name_the_problem(tmp_path):
+    unknown = tmp_path / "m.toml"
+    unknown.write_text("[commands.vq]\npositive='push'\n")
+    with pytest.raises(UnknownNameError, match="vx"):
+        MappingConfig.load(unknown)
+    bad = tmp_path / "b.toml"
+    bad.write_text(DEFAULT_MAPPING_PATH.read_text().replace('"torque-right"', '"torque-up"'))
+    with pytest.raises(UnknownNameError, match="torque-left"):
+        MappingConfig.load(bad)
+    with pytest.raises(ConfigError):
+        MappingConfig.load(tmp_path / "missing.toml")
+
+
+def test_force_magnitude_is_the_sum_of_pad_forces_times_k_f_over_three():
+    frame = np.zeros(301, dtype=np.float32)
+    frame[0:3] = 0.5  # cell 0, three pads
+    frame[7 * 10 : 7 * 10 + 3] = 0.25  # cell 10
+    f = force_magnitude(frame, "right")
+    assert f == pytest.approx(K_F_USED / 3 * (1.5 + 0.75), rel=1e-5)
+    assert force_magnitude(np.zeros(301), "left") == 0.0
