@@ -5,9 +5,9 @@ from smi_console.classes import CLASS_SLUGS, class_index
 from smi_console.control.force import K_F_USED, force_magnitude
 from smi_console.control.mapping import (
     COMMAND_NAMES,
+    DEFAULT_MAPPING_PATH,
     MIRROR_SIGNS,
     Mapper,
-    DEFAULT_MAPPING_PATH,
     MappingConfig,
     map_command,
     shape_commands,
@@ -76,8 +76,8 @@ def test_deadzone_modes_shift_and_cut():
 def test_left_side_is_the_mirror_image():
     for slug in ("torque-forward", "grab-right", "grab-anticlock", "torque-right"):
         r = map_command(onehot(slug), 6.0, "right", CFG)
-        l = map_command(onehot(slug), 6.0, "left", CFG)
-        np.testing.assert_allclose(l, r * MIRROR_SIGNS)
+        left = map_command(onehot(slug), 6.0, "left", CFG)
+        np.testing.assert_allclose(left, r * MIRROR_SIGNS)
     assert MIRROR_SIGNS[COMMAND_NAMES.index("vy")] == -1
     assert MIRROR_SIGNS[COMMAND_NAMES.index("wheel")] == 1
 
