@@ -1,0 +1,118 @@
+"""The FastAPI app factory: routers per concern, errors as clear 4xx, token check, ``web/``.
+
+``create_app(state)`` has no side effects beyond building the app: starting the live
+loop, viser and uvicorn is :class:`smi_console.server.console.Console`'s job.
+"""
+
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, RedirectResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from smi_console import __version__
+from smi_console.errors import (
+    ConfigError,
+    InvalidFrameError,
+    ModelError,
+    SmiError,
+    StoreError,
+    TrainingError,
+    UnknownNameError,
+)
+from smi_console.paths import web_dir
+from smi_console.server.auth import TOKEN_COOKIE, TOKEN_PARAM, token_ok
+from smi_console.server.jobs import JobBusyError
+from smi_console.server.recorder import RecordingBusyError
+from smi_console.server.routers import (
+    control,
+    meta,
+    models,
+    record,
+    stream,
+    train,
+    trajectories,
+    transfer,
+)
+from smi_console.server.state import ConsoleState
+
+log = logging.getLogger(__name__)
+
+_NOT_FOUND_KINDS = ("trajectory", "id", "model version")
+
+
+def _status_for(exc: SmiError) -> int:
+    if isinstance(exc, JobBusyError | RecordingBusyError):
+        return 409
+    if isinstance(exc, UnknownNameError):
+        return 404 if any(k in exc.kind for k in _NOT_FOUND_KINDS) else 422
+    if isinstance(exc, InvalidFrameError | ConfigError):
+        return 422
+    if isinstance(exc, StoreError | ModelError | TrainingError):
+        return 409 if "already" in str(exc) else 400
+    return 400
+
+
+def create_app(state: ConsoleState) -> FastAPI:
+    """Build the console's FastAPI app around ``state``.
+
+    Args:
+        state: the shared console state (loop, store, registry, jobs, token).
+    """
+    app = FastAPI(
+        title="SMI Console",
+        version=__version__,
+        description="Operator console of the skin-machine interface: live loop, labelling, retrain.",
+    )
+    app.state.console = state
+
+    @app.middleware("http")
+    async def check_token(request: Request, call_next):  # noqa: ANN001, ANN202
+        ok = token_ok(
+            state.token,
+            query=request.query_params,
+            headers=request.headers,
+            cookies=request.cookies,
+        )
+        if not ok:
+            return JSONResponse(
+                {"detail": "access token required: open the URL printed by smi-console serve"},
+                status_code=401,
+            )
+        response: Response = await call_next(request)
+        given = request.query_params.get(TOKEN_PARAM)
+        if state.token is not None and given:
+            response.set_cookie(TOKEN_COOKIE, given, httponly=True, samesite="strict")
+        return response
+
+    @app.exception_handler(SmiError)
+    async def smi_error(_: Request, exc: SmiError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=_status_for(exc))
+
+    @app.exception_handler(RequestValidationError)
+    async def bad_request(_: Request, exc: RequestValidationError) -> JSONResponse:
+        parts = []
+        for e in exc.errors():
+            where = ".".join(str(x) for x in e.get("loc", ()) if x != "body")
+            parts.append(f"{where}: {e.get('msg')}")
+        return JSONResponse({"detail": "; ".join(parts), "errors": exc.errors()}, status_code=422)
+
+    @app.exception_handler(Exception)
+    async def unexpected(_: Request, exc: Exception) -> JSONResponse:
+        log.exception("unexpected error in a request handler")
+        return JSONResponse(
+            {"detail": f"internal error: {type(exc).__name__}: {exc}"}, status_code=500
+        )
+
+    for r in (meta, control, record, trajectories, transfer, train, models, stream):
+        app.include_router(r.router)
+
+    @app.get("/", include_in_schema=False)
+    def index() -> RedirectResponse:
+        return RedirectResponse("/web/index.html")
+
+    app.mount("/web", StaticFiles(directory=web_dir(), html=True), name="web")
+    return app

@@ -1,0 +1,231 @@
+"""Retraining as a background job in its own process, with progress, cancel and results.
+
+The job runs ``target(data_dir, out_dir, options, report, cancelled)`` in a spawned
+process at lower priority and with few torch threads, so the live loop keeps real time.
+``report(dict)`` sends progress (``epoch``, ``epochs``, ``loss``, ``val_acc``) through a
+queue; ``cancelled()`` tells the trainer to stop; the target returns the validation
+metrics and writes the model into ``out_dir``. On success the folder is registered as a
+new version (not activated: the user compares and chooses).
+"""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing as mp
+import os
+import queue
+import threading
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Literal
+
+from smi_console.errors import SmiError, TrainingError
+from smi_console.server.registry import ModelRegistry
+
+JobState = Literal["idle", "running", "done", "failed", "cancelled"]
+DEFAULT_TARGET = "smi_console.server.train_worker:train"
+
+
+class JobBusyError(SmiError, RuntimeError):
+    """A retrain is already running (one at a time)."""
+
+
+def _resolve(target: str) -> Callable[..., dict[str, Any]]:
+    mod, _, fn = target.partition(":")
+    return getattr(importlib.import_module(mod), fn)
+
+
+def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int]) -> None:
+    """Child-process entry: lower priority, bounded threads, run the trainer, report."""
+    threads, nice = limits
+    try:
+        os.nice(nice)
+    except OSError:
+        pass
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    try:
+        import torch
+
+        torch.set_num_threads(threads)
+    except ImportError:
+        pass
+    try:
+        fn = _resolve(target)
+        metrics = fn(*args, report=lambda d: q.put(("progress", dict(d))), cancelled=cancel.is_set)
+        if cancel.is_set():
+            q.put(("cancelled", None))
+        else:
+            q.put(("done", metrics))
+    except BaseException as exc:
+        if cancel.is_set():
+            q.put(("cancelled", None))
+        else:
+            q.put(("failed", f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=4)}"))
+
+
+class TrainingJobs:
+    """One retrain at a time, in a separate process.
+
+    Args:
+        registry: where finished models are registered.
+        target: ``"module:function"`` of the trainer (see module docstring).
+        threads: torch threads of the training process.
+        nice: niceness increment of the training process.
+        on_change: called (from the monitor thread) whenever the status changes.
+    """
+
+    def __init__(
+        self,
+        registry: ModelRegistry,
+        *,
+        target: str = DEFAULT_TARGET,
+        threads: int = 1,
+        nice: int = 10,
+        on_change: Callable[[], None] | None = None,
+    ) -> None:
+        self.registry = registry
+        self.target = target
+        self.threads = threads
+        self.nice = nice
+        self.on_change = on_change or (lambda: None)
+        self._ctx = mp.get_context("spawn")
+        self._lock = threading.Lock()
+        self._proc: Any = None
+        self._cancel: Any = None
+        self._monitor: threading.Thread | None = None
+        self._status: dict[str, Any] = {"state": "idle", "history": []}
+
+    def status(self) -> dict[str, Any]:
+        """A copy of the job status (state, progress, history, result)."""
+        with self._lock:
+            s = dict(self._status)
+            s["history"] = list(s.get("history", []))
+            return s
+
+    def running(self) -> bool:
+        """Whether a job is running now."""
+        return self.status()["state"] == "running"
+
+    def start(
+        self, data_dir: str | Path, options: dict[str, Any], *, data_hash: str = ""
+    ) -> dict[str, Any]:
+        """Start a retrain on the store in ``data_dir``; raises :class:`JobBusyError` if one runs."""
+        with self._lock:
+            if self._status["state"] == "running":
+                raise JobBusyError("a retrain is already running; cancel it or wait for it to end")
+            version, out_dir = self.registry.new_folder()
+            q = self._ctx.Queue()
+            self._cancel = self._ctx.Event()
+            args = (str(data_dir), str(out_dir), dict(options))
+            self._proc = self._ctx.Process(
+                target=_entry,
+                args=(self.target, args, q, self._cancel, (self.threads, self.nice)),
+                name="smi-retrain",
+                daemon=True,
+            )
+            act = self.registry.active()
+            self._status = {
+                "state": "running",
+                "version": version,
+                "started": time.time(),
+                "options": dict(options),
+                "data_hash": data_hash,
+                "epoch": 0,
+                "epochs": int(options.get("epochs", 0)),
+                "history": [],
+                "current": None
+                if act is None
+                else {"version": act.version, "metrics": act.metrics},
+            }
+            self._proc.start()
+            self._monitor = threading.Thread(
+                target=self._watch,
+                args=(q, version, out_dir, data_hash),
+                name="smi-retrain-monitor",
+                daemon=True,
+            )
+            self._monitor.start()
+        self.on_change()
+        return self.status()
+
+    def cancel(self) -> dict[str, Any]:
+        """Ask the running job to stop (it is killed if it does not within 10 s)."""
+        with self._lock:
+            if self._status["state"] != "running":
+                raise TrainingError(f"no retrain is running (state: {self._status['state']})")
+            self._cancel.set()
+        return self.status()
+
+    def close(self) -> None:
+        """Cancel a running job and wait for its process and monitor to end."""
+        if self._cancel is not None:
+            self._cancel.set()
+        if self._proc is not None:
+            self._proc.join(timeout=10.0)
+            if self._proc.is_alive():
+                self._proc.kill()
+                self._proc.join(timeout=5.0)
+        if self._monitor is not None:
+            self._monitor.join(timeout=5.0)
+
+    def _set(self, **kv: Any) -> None:
+        with self._lock:
+            self._status.update(kv)
+        self.on_change()
+
+    def _watch(self, q: Any, version: str, out_dir: Path, data_hash: str) -> None:
+        cancel_at: float | None = None
+        while True:
+            try:
+                kind, payload = q.get(timeout=0.2)
+            except queue.Empty:
+                if self._cancel.is_set() and cancel_at is None:
+                    cancel_at = time.monotonic()
+                if (
+                    cancel_at is not None
+                    and time.monotonic() - cancel_at > 10.0
+                    and self._proc.is_alive()
+                ):
+                    self._proc.kill()
+                if not self._proc.is_alive() and q.empty():
+                    self._finish(
+                        "failed" if not self._cancel.is_set() else "cancelled",
+                        version,
+                        out_dir,
+                        error=f"training process ended with code {self._proc.exitcode}",
+                    )
+                    return
+                continue
+            if kind == "progress":
+                with self._lock:
+                    self._status["history"].append(payload)
+                    self._status["epoch"] = payload.get("epoch", self._status["epoch"])
+                    if payload.get("epochs"):
+                        self._status["epochs"] = payload["epochs"]
+                self.on_change()
+                continue
+            if kind == "done":
+                try:
+                    entry = self.registry.add(
+                        out_dir,
+                        version=version,
+                        data_hash=data_hash,
+                        metrics=payload or {},
+                        note="retrain",
+                    )
+                    self._finish("done", version, out_dir, metrics=entry.metrics)
+                except Exception as exc:
+                    self._finish("failed", version, out_dir, error=str(exc))
+            else:
+                self._finish(kind, version, out_dir, error=payload if kind == "failed" else None)
+            self._proc.join(timeout=10.0)
+            return
+
+    def _finish(self, state: JobState, version: str, out_dir: Path, **kv: Any) -> None:
+        if state != "done":
+            import shutil
+
+            shutil.rmtree(out_dir, ignore_errors=True)
+        self._set(state=state, finished=time.time(), **kv)

@@ -1,0 +1,97 @@
+"""Injection, poke, e-stop, teleop and reset: each handler only queues a command."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from fastapi import APIRouter, Depends
+from pydantic import BaseModel, Field
+
+from smi_console.server import live
+from smi_console.server.routers.deps import check_class, get_state
+from smi_console.server.state import ConsoleState
+from smi_console.skin.frame import N_CELLS
+
+router = APIRouter(prefix="/api", tags=["control"])
+
+
+class InjectRequest(BaseModel):
+    """A motion for the simulated operator hand."""
+
+    patch: Literal["left", "right", "both"] = "right"
+    motion: str = Field(description="class slug, one of /api/meta classes")
+    force: float = Field(1.0, ge=0.1, le=3.0, description="force level (1 = nominal)")
+    duration_s: float = Field(3.75, ge=0.2, le=30.0)
+    operator: str = "default"
+    hold: bool = False
+
+
+class PokeRequest(BaseModel):
+    """A short press on one cell."""
+
+    patch: Literal["left", "right"]
+    cell: int = Field(ge=0, le=N_CELLS - 1)
+
+
+class TeleopRequest(BaseModel):
+    """Teleoperation on or off."""
+
+    enabled: bool
+
+
+def _sides(patch: str) -> tuple[Any, ...]:
+    return ("left", "right") if patch == "both" else (patch,)
+
+
+@router.post("/inject", summary="Play a motion on one or both patches")
+def inject(req: InjectRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    """Queue an injection; the motion becomes the default label of the next recording."""
+    check_class(req.motion)
+    cmd = live.Inject(
+        sides=_sides(req.patch),
+        motion=req.motion,
+        force=req.force,
+        duration_s=req.duration_s,
+        operator=req.operator,
+        hold=req.hold,
+    )
+    with state.lock:
+        state.last_inject = cmd
+        state.loop.submit(cmd)
+    return {"queued": "inject", "motion": req.motion, "sides": list(cmd.sides)}
+
+
+@router.post("/inject/stop", summary="Release the hand (ends a held motion)")
+def inject_stop(state: ConsoleState = Depends(get_state)) -> dict[str, str]:
+    state.loop.submit(live.StopInject())
+    return {"queued": "stop"}
+
+
+@router.post("/poke", summary="Press one cell briefly")
+def poke(req: PokeRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    state.loop.submit(live.Poke(side=req.patch, cell=req.cell))
+    return {"queued": "poke", "patch": req.patch, "cell": req.cell}
+
+
+@router.post("/estop", summary="Latch the emergency stop")
+def estop(state: ConsoleState = Depends(get_state)) -> dict[str, str]:
+    state.loop.submit(live.EStop())
+    return {"queued": "estop"}
+
+
+@router.post("/estop/release", summary="Release the emergency stop")
+def release(state: ConsoleState = Depends(get_state)) -> dict[str, str]:
+    state.loop.submit(live.Release())
+    return {"queued": "release"}
+
+
+@router.post("/teleop", summary="Enable or disable teleoperation")
+def teleop(req: TeleopRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    state.loop.submit(live.Teleop(enabled=req.enabled))
+    return {"queued": "teleop", "enabled": req.enabled}
+
+
+@router.post("/reset", summary="Reset the scene to the home pose")
+def reset(state: ConsoleState = Depends(get_state)) -> dict[str, str]:
+    state.loop.submit(live.ResetScene())
+    return {"queued": "reset"}

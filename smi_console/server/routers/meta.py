@@ -1,0 +1,82 @@
+"""Status, patch layout and the lists the page needs to build its controls."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from fastapi import APIRouter, Depends
+
+from smi_console.classes import CLASS_SLUGS, display_name
+from smi_console.server.encode import COMMAND_NAMES, view_json
+from smi_console.server.routers.deps import get_state
+from smi_console.server.state import ConsoleState
+from smi_console.skin.frame import CHANNELS, N_CELLS, RATE_HZ, TRAJECTORY_STEPS
+from smi_console.skin.layout import CELL_RADIUS_M, patch_layout
+
+router = APIRouter(prefix="/api", tags=["status"])
+
+OPERATORS_FALLBACK: tuple[str, ...] = ("default",)
+
+
+def operator_names() -> list[str]:
+    """Operator profiles the hand can play (from the generator, when it is installed)."""
+    try:
+        from smi_console.sim import operators  # type: ignore[attr-defined]
+    except ImportError:
+        return list(OPERATORS_FALLBACK)
+    for attr in ("OPERATOR_NAMES", "OPERATORS", "PROFILES"):
+        names = getattr(operators, attr, None)
+        if names:
+            return [str(n) for n in (names.keys() if isinstance(names, dict) else names)]
+    return list(OPERATORS_FALLBACK)
+
+
+@router.get("/status", summary="Live state, versions and what is available")
+def status(state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    """The current view (without frames) plus server information."""
+    out = view_json(state.loop.view(), with_frames=False)
+    out.update(state.extra_status())
+    out.update(
+        {
+            "uptime_s": round(time.time() - state.started, 1),
+            "viser_url": state.viser_url,
+            "auth": state.token is not None,
+            "available": {
+                "store": state.dataset is not None,
+                "models": state.registry is not None,
+                "training": state.jobs is not None,
+            },
+            "last_inject": None if state.last_inject is None else state.last_inject.motion,
+        }
+    )
+    return out
+
+
+@router.get("/meta", summary="Classes, commands, operators, rates")
+def meta() -> dict[str, Any]:
+    """Constants the page builds its controls from."""
+    return {
+        "classes": list(CLASS_SLUGS),
+        "class_names": [display_name(c) for c in CLASS_SLUGS],
+        "commands": list(COMMAND_NAMES),
+        "operators": operator_names(),
+        "channels": list(CHANNELS),
+        "rate_hz": RATE_HZ,
+        "trajectory_steps": TRAJECTORY_STEPS,
+    }
+
+
+@router.get("/layout", summary="Cell layout of both patches, unrolled for 2D drawing")
+def layout() -> dict[str, Any]:
+    """Cell centres (m, patch frame as seen from outside) of the left and right patch.
+
+    The left patch's frame has ``x`` pointing backward; drawn as seen from outside the
+    robot, both patches appear with their own ``x`` to the right.
+    """
+    out: dict[str, Any] = {"n_cells": N_CELLS, "cell_radius_m": CELL_RADIUS_M}
+    for side in ("left", "right"):
+        lay = patch_layout(side)
+        out[side] = np.round(lay.centres[:, :2], 5).tolist()
+    return out

@@ -1,0 +1,32 @@
+"""The websocket stream: probabilities, commands, safety and frames at ``stream_hz``."""
+
+from __future__ import annotations
+
+import asyncio
+
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+
+from smi_console.server.auth import token_ok
+
+router = APIRouter(tags=["stream"])
+
+
+@router.websocket("/api/stream")
+async def stream(ws: WebSocket) -> None:
+    """Send the shared encoded view every tick of the stream clock until the client leaves."""
+    state = ws.app.state.console
+    if not token_ok(state.token, query=ws.query_params, headers=ws.headers, cookies=ws.cookies):
+        await ws.close(code=4401, reason="access token required")
+        return
+    await ws.accept()
+    period = 1.0 / state.config.stream_hz
+    last = ""
+    try:
+        while True:
+            text = state.encoded_stream()
+            if text != last:
+                await ws.send_text(text)
+                last = text
+            await asyncio.sleep(period)
+    except (WebSocketDisconnect, RuntimeError, ConnectionError):
+        return

@@ -1,0 +1,46 @@
+"""Retrain: start, status, cancel (one job at a time, in its own process)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Depends
+from pydantic import BaseModel, Field
+
+from smi_console.server.routers.deps import get_state, need
+from smi_console.server.state import ConsoleState
+
+router = APIRouter(prefix="/api", tags=["train"])
+
+
+class TrainRequest(BaseModel):
+    """Options of a retrain (small defaults keep it quick on a laptop)."""
+
+    epochs: int = Field(20, ge=1, le=1000)
+    fine_tune: bool = Field(True, description="start from the active model's weights")
+    seed: int = Field(0, ge=0)
+    val_fraction: float = Field(0.2, gt=0.0, lt=0.9)
+    hidden: int | None = Field(None, ge=4, le=1024, description="LSTM size when not fine-tuning")
+
+
+@router.post("/train", summary="Start a retrain on the current dataset (409 if one runs)")
+def start(req: TrainRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    need(state.jobs, "training")
+    need(state.dataset, "the trajectory store")
+    with state.lock:
+        opts = req.model_dump()
+        act = state.registry.active() if state.registry is not None else None
+        opts["base_model"] = act.path if (act is not None and req.fine_tune) else None
+        return state.jobs.start(state.dataset.directory, opts, data_hash=state.dataset.data_hash())
+
+
+@router.get("/train", summary="Status of the last retrain (progress, curves, result)")
+def status(state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    need(state.jobs, "training")
+    return state.jobs.status()
+
+
+@router.post("/train/cancel", summary="Cancel the running retrain")
+def cancel(state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    need(state.jobs, "training")
+    return state.jobs.cancel()

@@ -1,0 +1,62 @@
+"""Dataset export (download) and import (size-limited upload)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from fastapi import APIRouter, Depends, HTTPException, Request
+from fastapi.responses import FileResponse
+from starlette.background import BackgroundTask
+
+from smi_console.server import transfer
+from smi_console.server.routers.deps import get_state, need
+from smi_console.server.state import ConsoleState
+
+router = APIRouter(prefix="/api", tags=["export/import"])
+
+
+@router.get("/export", summary="Download the dataset as one portable file")
+def export(state: ConsoleState = Depends(get_state)) -> FileResponse:
+    need(state.dataset, "the trajectory store")
+    exp, _ = transfer.require()
+    tmpdir = Path(tempfile.mkdtemp(prefix="smi-export-"))
+    out = tmpdir / "smi-dataset.smi"
+    state.dataset.call(lambda store: exp(store, out))
+
+    def _cleanup() -> None:
+        for p in tmpdir.iterdir():
+            p.unlink(missing_ok=True)
+        tmpdir.rmdir()
+
+    return FileResponse(out, filename=out.name, background=BackgroundTask(_cleanup))
+
+
+@router.post("/import", summary="Import a portable dataset file (raw body; 413 when too big)")
+async def import_(request: Request, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    """Stream the request body to a temporary file, refusing more than ``max_upload_bytes``."""
+    need(state.dataset, "the trajectory store")
+    limit = state.config.max_upload_bytes
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > limit:
+        raise HTTPException(413, f"upload of {declared} bytes exceeds the limit of {limit} bytes")
+    _, imp = transfer.require()
+    with tempfile.TemporaryDirectory(prefix="smi-import-") as tmp:
+        path = Path(tmp) / "upload.smi"
+        size = 0
+        with path.open("wb") as f:
+            async for chunk in request.stream():
+                size += len(chunk)
+                if size > limit:
+                    raise HTTPException(413, f"upload exceeds the limit of {limit} bytes")
+                f.write(chunk)
+        if size == 0:
+            raise HTTPException(400, "empty upload: send the exported file as the request body")
+        with state.lock:
+            result = state.dataset.call(lambda store: imp(store, path))
+            state.revs.store += 1
+    return {
+        "imported": result if isinstance(result, int | list | dict) else str(result),
+        "bytes": size,
+    }

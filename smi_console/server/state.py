@@ -1,0 +1,86 @@
+"""The console's shared state: the live loop, the store, the models, the jobs, one lock."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from smi_console.server.auth import resolve_token
+from smi_console.server.config import ServerConfig
+from smi_console.server.encode import view_json
+from smi_console.server.live import Inject, LiveLoop
+
+
+@dataclass
+class Revisions:
+    """Counters the page watches to refetch lists (several tabs see the same state)."""
+
+    store: int = 0  # trajectories changed
+    models: int = 0  # registry changed
+    job: int = 0  # training job progressed
+
+
+class ConsoleState:
+    """Everything the routers touch. Actions run under :attr:`lock`, one at a time.
+
+    Args:
+        config: server configuration.
+        loop: the live loop (started and stopped by the server, not here).
+        dataset: the trajectory store adapter, ``None`` when unavailable.
+        registry: the model registry, ``None`` when unavailable.
+        jobs: the training job manager, ``None`` when unavailable.
+        banners: notices shown on the page (e.g. "classifier disabled").
+    """
+
+    def __init__(
+        self,
+        config: ServerConfig,
+        loop: LiveLoop,
+        *,
+        dataset: Any | None = None,
+        registry: Any | None = None,
+        jobs: Any | None = None,
+        banners: list[str] | None = None,
+    ) -> None:
+        self.config = config
+        self.loop = loop
+        self.dataset = dataset
+        self.registry = registry
+        self.jobs = jobs
+        self.banners = list(banners or [])
+        self.token = resolve_token(config.host, config.token)
+        self.lock = threading.RLock()
+        self.revs = Revisions()
+        self.viser_url: str | None = None  # set once viser is up
+        self.last_inject: Inject | None = None
+        self.recording: dict[str, Any] | None = None
+        self.started = time.time()
+        self._enc_lock = threading.Lock()
+        self._enc: tuple[int, int, str] = (-1, -1, "")
+
+    def encoded_stream(self) -> str:
+        """The stream message for the current tick, encoded once and shared by all clients."""
+        view = self.loop.view()
+        extra = self.extra_status()
+        key = hash(json.dumps(extra, sort_keys=True, default=str))
+        with self._enc_lock:
+            if self._enc[0] == view.seq and self._enc[1] == key:
+                return self._enc[2]
+            msg = view_json(view)
+            msg.update(extra)
+            text = json.dumps(msg, separators=(",", ":"), default=str)
+            self._enc = (view.seq, key, text)
+            return text
+
+    def extra_status(self) -> dict[str, Any]:
+        """Non-tick state: revisions, recording, job progress, banners."""
+        job = self.jobs.status() if self.jobs is not None else None
+        return {
+            "revs": {"store": self.revs.store, "models": self.revs.models, "job": self.revs.job},
+            "recording": self.recording,
+            "job": job,
+            "banners": self.banners,
+        }
