@@ -1,0 +1,95 @@
+"""Patch supports: the soft elastomer foam and the rigid PLA block, as joint springs.
+
+The patch body sits on six support joints (three slides, three hinges about the patch
+centre). A support is a stiffness and damping per axis; :func:`apply_support` writes them
+into an uncompiled :class:`mujoco.MjSpec`. docs/sensor-model.md gives the sources.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from smi_console.errors import SimulationError, check_choice
+from smi_console.sim import names
+
+SupportName = Literal["elastomer", "pla"]
+SUPPORTS: tuple[SupportName, ...] = ("elastomer", "pla")
+
+
+@dataclass(frozen=True)
+class SupportConfig:
+    """Stiffness and damping of a patch support (patch frame, about the patch centre)."""
+
+    shear_stiffness: float  # N/m, in-plane translation (x, y)
+    normal_stiffness: float  # N/m, translation along the normal (z)
+    tilt_stiffness: float  # N m/rad, rotation about the in-plane axes (x, y)
+    twist_stiffness: float  # N m/rad, rotation about the normal (z)
+    damping_ratio: float  # fraction of critical damping of every axis (foam loss factor / 2)
+    armature: float = 1e-5  # small reflected inertia that keeps the joint well conditioned
+
+
+# Soft closed-cell elastomer foam (Aeroflex-like EPDM), effective values for a 15 mm layer:
+# a 15 N press deflects ~2.5 mm, a 5 N sideways push ~2.5 mm, 0.45 N m tilts it ~4 degrees.
+ELASTOMER = SupportConfig(
+    shear_stiffness=2000.0,
+    normal_stiffness=6000.0,
+    tilt_stiffness=6.0,
+    twist_stiffness=3.0,
+    damping_ratio=0.15,
+)
+# Printed PLA block: 20 N deflects it 0.01 mm, 0.5 N m tilts it 0.015 degrees (real PLA is
+# stiffer still; beyond this the 100 Hz signals no longer change).
+PLA = SupportConfig(
+    shear_stiffness=2.0e6,
+    normal_stiffness=2.0e6,
+    tilt_stiffness=2000.0,
+    twist_stiffness=2000.0,
+    damping_ratio=0.05,
+)
+_PRESETS: dict[str, SupportConfig] = {"elastomer": ELASTOMER, "pla": PLA}
+
+
+def support_config(name: str) -> SupportConfig:
+    """The preset of support ``name`` (``elastomer`` or ``pla``)."""
+    return _PRESETS[check_choice("support", name, SUPPORTS)]
+
+
+def apply_support(spec: mujoco.MjSpec, side: str, support: str | SupportConfig) -> None:
+    """Set the six support joints of ``side``'s patch in ``spec`` to ``support``.
+
+    Args:
+        spec: an uncompiled scene containing that patch.
+        side: ``left`` or ``right``.
+        support: a preset name or an explicit :class:`SupportConfig`.
+
+    Raises:
+        UnknownNameError: unknown support name or side.
+        SimulationError: the spec has no patch on ``side``.
+    """
+    cfg = support_config(support) if isinstance(support, str) else support
+    body = spec.body(names.patch_body(side))
+    if body is None:
+        raise SimulationError(f"the scene has no {side} patch (body {names.patch_body(side)!r})")
+    mass = body.mass
+    inertia = body.inertia
+    for axis in names.SUPPORT_JOINT_AXES:
+        joint = spec.joint(names.support_joint(side, axis))
+        if axis in ("tx", "ty"):
+            k, m = cfg.shear_stiffness, mass
+        elif axis == "tz":
+            k, m = cfg.normal_stiffness, mass
+        elif axis in ("rx", "ry"):
+            k, m = cfg.tilt_stiffness, inertia["xy".index(axis[1])]
+        else:
+            k, m = cfg.twist_stiffness, inertia[2]
+        # MuJoCo 4 keeps polynomial coefficients; index 0 is the linear one.
+        stiffness, damping = np.array(joint.stiffness), np.array(joint.damping)
+        stiffness[0] = k
+        damping[0] = 2.0 * cfg.damping_ratio * math.sqrt(k * (m + cfg.armature))
+        joint.stiffness, joint.damping = stiffness, damping
+        joint.armature = cfg.armature

@@ -1,0 +1,88 @@
+import itertools
+
+import mujoco
+import numpy as np
+import pytest
+
+from smi_console.errors import ConfigError, SimulationError, UnknownNameError
+from smi_console.sim import Scene, SceneConfig, build_spec, names
+from smi_console.skin import FRAME_WIDTH
+
+ALL_SCENES = [
+    SceneConfig(kind="bench", support=s, side=side)
+    for s, side in itertools.product(("elastomer", "pla"), ("left", "right"))
+] + [SceneConfig(kind="robot", support=s) for s in ("elastomer", "pla")]
+
+
+@pytest.mark.parametrize("config", ALL_SCENES, ids=lambda c: f"{c.kind}-{c.support}-{c.side}")
+def test_every_scene_steps_one_second_with_random_controls_without_warnings(config):
+    scene = Scene(config)
+    rng = np.random.default_rng(0)
+    m = scene.model
+    lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+    for _ in range(10):  # a new random target every 100 ms
+        scene.data.ctrl[:] = rng.uniform(lo, hi)
+        frames = [scene.step_frame() for _ in range(10)]
+    assert all(scene.data.warning[i].number == 0 for i in range(mujoco.mjtWarning.mjNWARNING))
+    assert set(frames[-1]) == set(scene.sides)
+    for frame in frames[-1].values():
+        assert frame.shape == (FRAME_WIDTH,) and frame.dtype == np.float32
+        assert np.all((frame >= 0) & (frame <= 1))
+    assert np.all(np.isfinite(scene.data.qpos))
+
+
+def test_robot_scene_has_both_patches_and_bench_one():
+    assert Scene(SceneConfig(kind="robot")).sides == ("left", "right")
+    assert Scene(SceneConfig(kind="bench", side="left")).sides == ("left",)
+
+
+def test_robot_stays_near_home_with_home_controls():
+    scene = Scene(SceneConfig(kind="robot"))
+    q0 = scene.data.qpos.copy()
+    scene.data.ctrl[:] = scene.model.key_ctrl[0]
+    scene.step(1000)
+    arm = [
+        scene.model.joint(names.arm_joint(s, i)).qposadr[0]
+        for s in ("left", "right")
+        for i in range(1, 7)
+    ]
+    assert np.max(np.abs(scene.data.qpos[arm] - q0[arm])) < 0.02  # rad
+    base_xy = scene.data.qpos[:2]
+    assert np.linalg.norm(base_xy) < 0.005  # m: the base does not creep
+
+
+def test_a_diverging_simulation_raises_instead_of_resetting_silently(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
+    scene = Scene(SceneConfig(kind="bench"))
+    jid = scene.model.joint(names.support_joint("right", "tz")).id
+    scene.data.qvel[scene.model.jnt_dofadr[jid]] = 1e12
+    with pytest.raises(SimulationError, match="BADQACC|BADQVEL|unstable"):
+        scene.step(5)
+
+
+def test_bad_scene_options_raise_errors_listing_the_valid_values():
+    with pytest.raises(UnknownNameError, match="valid: elastomer, pla"):
+        SceneConfig(support="foam")  # type: ignore[arg-type]
+    with pytest.raises(UnknownNameError, match="valid: bench, robot"):
+        SceneConfig(kind="arm")  # type: ignore[arg-type]
+    with pytest.raises(UnknownNameError, match="valid: left, right"):
+        SceneConfig(side="middle")  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="10 ms"):
+        SceneConfig(timestep=0.003)
+    with pytest.raises(UnknownNameError, match="valid: right"):
+        Scene(SceneConfig(side="right")).readout("left")
+
+
+def test_build_spec_leaves_the_scene_open_for_attached_bodies():
+    spec = build_spec(SceneConfig())
+    body = spec.worldbody.add_body(name="probe", pos=[0, -0.2, 1.0])
+    body.add_freejoint()
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.02, 0.02, 0.02],
+        contype=names.HAND_CONTYPE,
+        conaffinity=names.HAND_CONAFFINITY,
+    )
+    scene = Scene(SceneConfig(), spec)
+    assert scene.model.body("probe").id > 0
+    assert scene.model.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
