@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-
 from smi_console.skin.layout import CELL_RADIUS_M, patch_layout
 
 OUT = Path(__file__).resolve().parent.parent / "robot_assets" / "smi_robot"
