@@ -34,10 +34,6 @@ N_COMMANDS = len(COMMAND_NAMES)
 DEFAULT_MAPPING_PATH = Path(__file__).with_name("mapping.toml")
 DeadzoneMode = Literal["shift", "cut"]
 DEADZONE_MODES: tuple[DeadzoneMode, ...] = ("shift", "cut")
-# Sign applied to each command on the left side: the mirror image across the sagittal
-# plane flips the lateral linear axis (vy) and the angular axes that are not lateral
-# (wx, wz, which are pseudo-vectors).
-MIRROR_SIGNS = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -162,13 +158,14 @@ def map_command(
     Args:
         probs: ``(n_classes,)`` class probabilities (already averaged).
         force_n: pseudo-force magnitude in newtons (>= 0).
-        side: the patch, hence the robot side; the left side is mirrored.
+        side: the patch, hence the robot side (both sides use the same table; the left
+            side's command frame is the mirror image, see :mod:`.frames`).
         config: gains, deadzones, saturations and the class table.
         classes: order of ``probs`` (the classifier's class list).
 
     Returns:
         ``(8,)`` commands in the order of :data:`COMMAND_NAMES`, in the side's command
-        frame (see docs/teleop.md).
+        frame (:mod:`.frames`, docs/teleop.md).
     """
     side_index(side)
     probs = np.asarray(probs, dtype=np.float64)
@@ -176,8 +173,7 @@ def map_command(
         raise ShapeError(f"probs: expected ({len(classes)},), got {probs.shape}")
     diff = pair_matrix(config, classes) @ probs
     raw = np.asarray(config.gains) * max(float(force_n), 0.0) * diff
-    out = shape_commands(raw, config)
-    return out * MIRROR_SIGNS if side == "left" else out
+    return shape_commands(raw, config)
 
 
 class Mapper:
@@ -229,9 +225,7 @@ class Mapper:
         probs, force = self.averaged()
         gains = np.asarray(self.config.gains)
         out = np.empty((2, N_COMMANDS))
-        for row, side in enumerate(("left", "right")):
+        for row in range(2):
             raw = gains * max(float(force[row]), 0.0) * (self._pairs @ probs[row])
             out[row] = shape_commands(raw, self.config)
-            if side == "left":
-                out[row] *= MIRROR_SIGNS
         return out

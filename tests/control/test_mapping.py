@@ -6,7 +6,6 @@ from smi_console.control.force import K_F_USED, force_magnitude
 from smi_console.control.mapping import (
     COMMAND_NAMES,
     DEFAULT_MAPPING_PATH,
-    MIRROR_SIGNS,
     Mapper,
     MappingConfig,
     map_command,
@@ -73,13 +72,11 @@ def test_deadzone_modes_shift_and_cut():
     assert shift[3] == pytest.approx(-0.03)  # wx deadzone 0.02
 
 
-def test_left_side_is_the_mirror_image():
-    for slug in ("torque-forward", "grab-right", "grab-anticlock", "torque-right"):
+def test_both_sides_use_the_same_table():
+    for slug in ("torque-forward", "grab-right", "grab-anticlock", "push"):
         r = map_command(onehot(slug), 6.0, "right", CFG)
         left = map_command(onehot(slug), 6.0, "left", CFG)
-        np.testing.assert_allclose(left, r * MIRROR_SIGNS)
-    assert MIRROR_SIGNS[COMMAND_NAMES.index("vy")] == -1
-    assert MIRROR_SIGNS[COMMAND_NAMES.index("wheel")] == 1
+        np.testing.assert_allclose(left, r)
 
 
 def test_mapper_averages_the_last_five_steps_with_equal_weights():
