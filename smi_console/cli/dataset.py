@@ -1,0 +1,157 @@
+"""``smi-console dataset ACTION``: inspect, check, plot, edit, export and import a store."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import TYPE_CHECKING
+
+from smi_console.errors import StoreError
+
+if TYPE_CHECKING:
+    from smi_console.data.store import Store
+
+_ACTIONS = (
+    ("info", "counts per class, patch, operator, support, source; shape; value ranges"),
+    ("list", "one line per trajectory (filters optional)"),
+    ("check", "verify integrity (every row's signals and hashes, no orphans, schema)"),
+    ("plot", "one representative trajectory per class as a heatmap strip"),
+    ("export", "write the whole dataset to one portable .npz file"),
+    ("import", "create a store from an exported .npz file"),
+    ("relabel", "give a trajectory another class (undoable)"),
+    ("tag", "add tags to a trajectory (undoable)"),
+    ("untag", "remove tags from a trajectory (undoable)"),
+    ("delete", "soft-delete a trajectory (undoable)"),
+    ("restore", "bring back a soft-deleted trajectory (undoable)"),
+    ("undo", "undo the last relabel/tag/untag/delete/restore (repeatable)"),
+)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser("dataset", help="inspect, check, edit, export and import a dataset store")
+    asub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    parsers = {name: asub.add_parser(name, help=text) for name, text in _ACTIONS}
+    for name, ap in parsers.items():
+        if name == "import":
+            ap.add_argument("file", help="an .npz written by `dataset export`")
+            ap.add_argument("--out", required=True, help="new store directory")
+            ap.add_argument(
+                "--mark-imported", action="store_true", help="set every source to 'imported'"
+            )
+            continue
+        ap.add_argument("dir", help="store directory")
+        if name in ("relabel", "tag", "untag", "delete", "restore"):
+            ap.add_argument("id", type=int, help="trajectory id")
+    parsers["info"].add_argument("--json", action="store_true", help="print JSON")
+    parsers["info"].add_argument(
+        "--no-ranges", action="store_true", help="skip value ranges (does not read signals)"
+    )
+    for flag in ("--label", "--side", "--operator", "--support", "--source", "--tag"):
+        parsers["list"].add_argument(flag, default=None, help=f"only this {flag[2:]}")
+    parsers["list"].add_argument("--deleted", action="store_true", help="include deleted ones")
+    parsers["check"].add_argument("--json", action="store_true", help="print JSON")
+    parsers["plot"].add_argument("--out", required=True, help="output .png")
+    parsers["export"].add_argument("--out", required=True, help="output .npz")
+    parsers["export"].add_argument(
+        "--no-deleted", action="store_true", help="leave soft-deleted trajectories out"
+    )
+    parsers["relabel"].add_argument("label", help="class slug")
+    parsers["tag"].add_argument("tags", nargs="+", metavar="TAG")
+    parsers["untag"].add_argument("tags", nargs="+", metavar="TAG")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from smi_console.data.store import Store
+
+    action = args.action
+    if action == "import":
+        from smi_console.data.portable import import_new_store
+
+        ids = import_new_store(args.file, args.out, mark_imported=args.mark_imported)
+        print(f"imported {len(ids)} trajectories into {args.out}")
+        return 0
+    if action == "check":
+        return _check(args)
+    readonly = action in ("info", "list", "plot", "export")
+    with Store.open(args.dir, readonly=readonly) as store:
+        if action == "info":
+            from smi_console.data.info import dataset_info, format_info
+
+            info = dataset_info(store, ranges=not args.no_ranges)
+            print(json.dumps(info, indent=2) if args.json else format_info(info))
+        elif action == "list":
+            _list(store, args)
+        elif action == "plot":
+            _plot(store, args.out)
+        elif action == "export":
+            from smi_console.data.portable import export_dataset
+
+            s = export_dataset(store, args.out, include_deleted=not args.no_deleted)
+            print(
+                f"exported {s.n_trajectories} trajectories to {s.path} ({s.n_bytes / 1e6:.1f} MB)"
+            )
+        elif action == "relabel":
+            store.relabel(args.id, args.label)
+            print(f"trajectory {args.id} is now {args.label}")
+        elif action in ("tag", "untag"):
+            getattr(store, action)(args.id, *args.tags)
+            print(f"trajectory {args.id} tags: {', '.join(store.record(args.id).meta.tags) or '-'}")
+        elif action in ("delete", "restore"):
+            getattr(store, action)(args.id)
+            print(f"trajectory {args.id} {action}d")
+        elif action == "undo":
+            e = store.undo()
+            print(f"undid {e.op} of trajectory {e.trajectory_id} ({e.after} -> {e.before})")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from smi_console.data.store import Store
+    from smi_console.errors import CorruptFileError
+
+    try:
+        with Store.open(args.dir, readonly=True) as store:
+            report = store.check()
+    except CorruptFileError as exc:
+        print(f"not ok: {exc}")
+        return 1
+    if args.json:
+        print(json.dumps(report.__dict__ | {"problems": list(report.problems)}, indent=2))
+    else:
+        print(report)
+    return 0 if report.ok else 1
+
+
+def _list(store: Store, args: argparse.Namespace) -> None:
+    recs = store.records(
+        label=args.label,
+        side=args.side,
+        operator=args.operator,
+        source=args.source,
+        support=args.support,
+        tag=args.tag,
+        include_deleted=args.deleted,
+    )
+    print(f"{'id':>6} {'label':<17} {'side':<5} {'support':<9} {'operator':<12} {'source':<8} tags")
+    for r in recs:
+        m = r.meta
+        flag = " (deleted)" if r.deleted else ""
+        print(
+            f"{r.id:>6} {m.label:<17} {m.side:<5} {m.support:<9} {m.operator:<12} "
+            f"{m.source:<8} {','.join(m.tags)}{flag}"
+        )
+
+
+def _plot(store: Store, out: str) -> None:
+    try:
+        from smi_console.data.plot import plot_dataset
+    except ImportError as exc:
+        if isinstance(exc, ModuleNotFoundError) and exc.name != "smi_console.data.plot":
+            raise
+        raise StoreError(
+            "dataset plot is not available yet: smi_console.data.plot (from the generator) "
+            "is not installed in this version"
+        ) from None
+    plot_dataset(store, out)
+    print(f"wrote {out}")
