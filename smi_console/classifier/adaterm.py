@@ -44,6 +44,7 @@ class AdaTerm(Optimizer):
         self,
         params: Iterable[torch.Tensor] | Iterable[dict[str, Any]],
         lr: float = 1e-3,
+        *,
         betas: tuple[float, float] = (0.9, 0.9),
         eps: float = 1e-5,
         weight_decay: float = 0.0,

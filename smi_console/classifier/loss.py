@@ -50,6 +50,7 @@ def chunk_loss(
     mask: torch.Tensor,
     next_frames: torch.Tensor | None,
     next_mask: torch.Tensor | None,
+    *,
     gamma: float,
 ) -> ChunkLoss:
     """Eq. 6 restricted to one chunk.
