@@ -1,0 +1,244 @@
+"""The 17 contact motions as hand programs in the canonical (right) patch frame.
+
+A program maps time since the motion started (s) and the trial's
+:class:`~smi_console.sim.operators.MotionParams` to a :class:`HandCommand`: where the hand
+frame should be relative to the patch frame, its finger posture, and the normal force to
+hold (``None`` = position control). The programs say only what the operator *does*;
+every signal comes out of the physics and the sensor model. The left patch performs the
+mirror image (:func:`mirror_command`). docs/motions.md describes each motion.
+
+Directions in the canonical patch frame (right patch: ``x`` robot-forward, ``y`` up, ``z``
+out of the patch): left = ``-x``, right = ``+x``, forward = ``+y``, backward = ``-y``;
+clock = clockwise as seen looking at the patch (a negative rotation about ``z``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.errors import UnknownNameError
+from smi_console.sim.hand import Posture
+from smi_console.sim.operators import MotionParams
+
+_MIRROR = np.array([-1.0, 1.0, 1.0])
+DIRECTIONS: dict[str, np.ndarray] = {
+    "left": np.array([-1.0, 0.0]),
+    "right": np.array([1.0, 0.0]),
+    "forward": np.array([0.0, 1.0]),
+    "backward": np.array([0.0, -1.0]),
+}
+TWISTS: dict[str, float] = {"clock": -1.0, "anticlock": 1.0}
+
+
+class HandCommand(NamedTuple):
+    """What the operator's arm and fingers aim for at one instant (canonical patch frame).
+
+    Attributes:
+        pos: ``(3,)`` hand-frame origin (palm contact plane centre); ``z`` = height above
+            the patch surface (m). In force mode the performer adds the pressing depth.
+        rotvec: ``(3,)`` hand orientation relative to the patch frame (axis x angle, rad).
+        posture: finger joint targets.
+        force: total normal force to hold (N), or ``None`` for position control.
+    """
+
+    pos: np.ndarray
+    rotvec: np.ndarray
+    posture: Posture
+    force: float | None
+
+
+Program = Callable[[float, MotionParams], HandCommand]
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One registered contact motion.
+
+    Attributes:
+        slug: class slug (see :mod:`smi_console.classes`).
+        program: the hand program.
+        middle: ``(t0, t1)`` program times during which the motion is in full swing; a
+            trick-2 trajectory that starts "in the middle" of it starts in this window.
+        contact: whether the motion touches the patch once in full swing.
+    """
+
+    slug: str
+    program: Program
+    middle: tuple[float, float]
+    contact: bool = True
+
+
+def smooth(t: float, t0: float, duration: float) -> float:
+    """Smoothstep from 0 (t <= t0) to 1 (t >= t0 + duration)."""
+    s = min(max((t - t0) / duration, 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def mirror_command(cmd: HandCommand) -> HandCommand:
+    """The same command for the left patch: the mirror image across the patch's y-z plane.
+
+    Positions flip ``x``; a rotation vector is a pseudovector, so it becomes ``-M r``
+    (rotations about ``x`` keep their sign, about ``y`` and ``z`` flip). The posture is
+    unchanged because the left patch is operated by the mirrored (left) hand.
+    """
+    return HandCommand(cmd.pos * _MIRROR, -cmd.rotvec * _MIRROR, cmd.posture, cmd.force)
+
+
+def _base(p: MotionParams, dx: float = 0.0, dy: float = 0.0, z: float = 0.0) -> np.ndarray:
+    return np.array([p.offset[0] + dx, p.offset[1] + dy, z])
+
+
+def _yaw(p: MotionParams, extra: float = 0.0) -> np.ndarray:
+    return np.array([0.0, 0.0, p.yaw + extra])
+
+
+def _approach(t: float, p: MotionParams, land: float, duration: float = 0.45) -> float:
+    """Height while descending from the hover height to ``land`` over ``duration``."""
+    return p.hover + (land - p.hover) * smooth(t, 0.0, duration)
+
+
+_FLAT = Posture(np.full(5, 0.02), np.zeros(5), 0.1)  # fingers lie flat, pressing lightly
+_PALM_Y = -0.028  # torque: palm centre below the patch centre, so fingers lie on the cells
+
+
+def _torque(direction: str) -> Program:
+    def program(t: float, p: MotionParams) -> HandCommand:
+        t = t * p.speed
+        z = _approach(t, p, 0.004)
+        press = smooth(t, 0.45, 0.3)
+        act = smooth(t, 1.0, 0.5) * p.amplitude
+        rot = _yaw(p)
+        shift = np.zeros(3)
+        if direction in TWISTS:
+            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(14.0) * act])
+        else:
+            d = DIRECTIONS[direction]
+            shift[:2] = 0.012 * act * d
+            tilt = np.deg2rad(7.0) * act
+            rot = rot + tilt * np.array([-d[1], d[0], 0.0])  # z x d: lowers the leading edge
+        force = p.force * press if press > 0 else None
+        return HandCommand(_base(p, 0.0, _PALM_Y, z) + shift, rot, _FLAT, force)
+
+    return program
+
+
+def _grab_posture(close: float) -> Posture:
+    """Open hand (0) to fingertips on the upper cells and thumb on the lower ones (1)."""
+    flex = np.array([0.1, 0.1, 0.1, 0.1, 0.0]) + close * np.array([0.22, 0.22, 0.22, 0.22, 0.45])
+    curl = np.array([0.5, 0.5, 0.5, 0.5, 0.3]) + close * np.array([1.05, 1.05, 1.05, 1.05, 1.0])
+    return Posture(flex, curl, 1.8 + 0.5 * close)
+
+
+def _grab(direction: str) -> Program:
+    def program(t: float, p: MotionParams) -> HandCommand:
+        t = t * p.speed
+        z = _approach(t, p, 0.035, 0.4)
+        close = smooth(t, 0.35, 0.35)
+        act = smooth(t, 1.0, 0.5) * p.amplitude
+        rot = _yaw(p)
+        shift = np.zeros(3)
+        if direction in TWISTS:
+            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(12.0) * act])
+        else:
+            d = DIRECTIONS[direction]
+            shift[:2] = 0.01 * act * d
+            rot = rot + np.deg2rad(6.0) * act * np.array([-d[1], d[0], 0.0])
+        return HandCommand(_base(p, 0.0, -0.012, z) + shift, rot, _grab_posture(close), None)
+
+    return program
+
+
+_POINT = Posture(np.array([0.75, 1.3, 1.3, 1.3, 0.7]), np.array([0.15, 1.4, 1.4, 1.4, 0.9]), 0.5)
+_INDEX_X = 0.034  # hand-frame x of the index finger of an average hand (thumb side = -x)
+
+
+def _touch(toward: float) -> Program:
+    """Fingertip strokes from the patch centre toward the +x (outside) or -x (inside) edge."""
+
+    def program(t: float, p: MotionParams) -> HandCommand:
+        t = t * p.speed
+        period = 1.15
+        k, u = divmod(max(t - 0.35, 0.0), period)
+        stroke = smooth(u, 0.15, 0.6)  # on the surface from 0.15 to 0.75 of each period
+        down = smooth(u, 0.0, 0.15) * (1.0 - smooth(u, 0.8, 0.2))
+        z = 0.045 + 0.02 * (1.0 - down) if t > 0.35 else p.hover + 0.02
+        x = _INDEX_X + toward * (0.004 + 0.055 * stroke * p.amplitude)
+        force = 2.0 * np.sqrt(p.force / 12.0) if down > 0.95 else None
+        pos = _base(p, x, -0.075, z)
+        return HandCommand(pos, _yaw(p) + np.array([-0.25, 0.0, 0.0]), _POINT, force)
+
+    return program
+
+
+_HEEL = Posture(np.full(5, -0.45), np.full(5, 0.05), 0.25)
+
+
+def _push(t: float, p: MotionParams) -> HandCommand:
+    """Heel of the palm pressed into the patch with a rising force, fingers lifted."""
+    t = t * p.speed
+    z = _approach(t, p, 0.003)
+    grow = 0.25 + 0.75 * smooth(t, 0.5, 1.6)
+    force = 1.6 * p.force * grow if t > 0.45 else None
+    tilt = np.array([np.deg2rad(9.0), 0.0, 0.0])  # heel (-y end) lower than the knuckles
+    return HandCommand(_base(p, 0.0, 0.01, z), _yaw(p) + tilt, _HEEL, force)
+
+
+_HOOK = Posture(
+    np.array([0.55, 0.55, 0.55, 0.55, 0.9]), np.array([1.35, 1.35, 1.35, 1.35, 1.0]), 0.7
+)
+
+
+def _pull(t: float, p: MotionParams) -> HandCommand:
+    """Fingertips hooked on the upper cells drag the patch down and out, repeatedly."""
+    t = t * p.speed
+    period = 1.3
+    k, u = divmod(max(t - 0.3, 0.0), period)
+    hook = smooth(u, 0.0, 0.25) * (1.0 - smooth(u, 1.0, 0.25))
+    drag = smooth(u, 0.3, 0.7) * p.amplitude
+    z = 0.034 + 0.02 * (1.0 - hook) + 0.006 * drag if t > 0.3 else p.hover + 0.02
+    pos = _base(p, 0.0, -0.03 * drag, z)
+    force = 0.6 * p.force * (1.0 - 0.6 * drag) if hook > 0.95 and drag < 0.9 else None
+    return HandCommand(pos, _yaw(p), _HOOK, force)
+
+
+def _no_touch(t: float, p: MotionParams) -> HandCommand:
+    """Empty patch, a hovering hand, or a hand that approaches and retreats without contact."""
+    t = t * p.speed
+    variant = int(p.phase * 3)
+    if variant == 0:  # nobody there: hand parked out of proximity range
+        return HandCommand(_base(p, 0.0, 0.0, 0.3), _yaw(p), _FLAT, None)
+    if variant == 1:  # hovering, drifting slowly
+        drift = 0.01 * np.array([np.sin(1.3 * t + 6 * p.phase), np.sin(0.9 * t), 0.0])
+        pos = _base(p, 0.0, _PALM_Y, p.hover + 0.008 * np.sin(2.1 * t)) + drift
+        return HandCommand(pos, _yaw(p), _FLAT, None)
+    low = 0.012 + 0.01 * p.phase  # closest approach stays clear of the surface
+    z = low + (p.hover + 0.03 - low) * 0.5 * (1 + np.cos(2 * np.pi * t / 1.6))
+    return HandCommand(_base(p, 0.0, _PALM_Y, z), _yaw(p), _FLAT, None)
+
+
+def _registry() -> dict[str, Motion]:
+    out: dict[str, Motion] = {}
+    for d in (*DIRECTIONS, *TWISTS):
+        out[f"torque-{d}"] = Motion(f"torque-{d}", _torque(d), (1.4, 2.6))
+        out[f"grab-{d}"] = Motion(f"grab-{d}", _grab(d), (1.4, 2.6))
+    out["touch-outside"] = Motion("touch-outside", _touch(1.0), (0.7, 2.5))
+    out["touch-inside"] = Motion("touch-inside", _touch(-1.0), (0.7, 2.5))
+    out["push"] = Motion("push", _push, (1.2, 2.6))
+    out["pull"] = Motion("pull", _pull, (0.8, 2.4))
+    out["no-touch"] = Motion("no-touch", _no_touch, (0.5, 2.5), contact=False)
+    return {slug: out[slug] for slug in CLASS_SLUGS}
+
+
+MOTIONS: dict[str, Motion] = _registry()
+
+
+def get_motion(slug: str) -> Motion:
+    """The motion of class ``slug``; raises :class:`UnknownNameError` listing the 17."""
+    if slug not in MOTIONS:
+        raise UnknownNameError("contact-motion class", slug, CLASS_SLUGS)
+    return MOTIONS[slug]

@@ -1,0 +1,184 @@
+"""Named operator profiles: hands and habits of the people who perform the motions.
+
+A profile fixes what belongs to a person (hand size, how hard and how fast they press,
+when they start, where they put their hand, how much they tremble); :meth:`Operator.draw`
+adds the trial-to-trial variation of one trajectory from a seeded generator. Having
+distinct named operators lets cross-operator generalisation be measured (train on three,
+test on the fourth).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from smi_console.errors import ConfigError, UnknownNameError
+from smi_console.sim.hand import HandProfile
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """The free parameters of one performance of a motion (drawn per trajectory).
+
+    Attributes:
+        force: target normal force of force-controlled phases (N).
+        speed: time scale of the program (> 1 is faster).
+        offset: ``(2,)`` placement of the hand on the patch, canonical patch frame (m).
+        yaw: rotation of the whole hand about the patch normal (rad).
+        amplitude: scale of shear, tilt and twist amplitudes (1 = nominal).
+        hover: hover height of approaches and no-touch (m).
+        tremor: tremor amplitude (m, rms of the 6-11 Hz position jitter).
+        phase: a number in [0, 1) that programs use for discrete choices (e.g. which
+            no-touch variant), so the choice comes from the same seeded draw.
+    """
+
+    force: float = 12.0
+    speed: float = 1.0
+    offset: tuple[float, float] = (0.0, 0.0)
+    yaw: float = 0.0
+    amplitude: float = 1.0
+    hover: float = 0.04
+    tremor: float = 0.0004
+    phase: float = 0.0
+
+
+@dataclass(frozen=True)
+class Operator:
+    """One person's hand and style; the means around which trajectories vary.
+
+    Attributes:
+        name: profile name stored with each trajectory.
+        hand: hand geometry (compile-time, fixed per operator).
+        force: mean pressing force (N).
+        force_spread: relative spread of the force between trials.
+        speed: mean speed factor (> 1 is faster than nominal).
+        onset: ``(min, max)`` seconds the prior motion runs before the target starts (trick 2).
+        offset: ``(2,)`` habitual hand placement on the patch (m, canonical frame).
+        placement_spread: trial-to-trial placement scatter (m, per axis).
+        yaw: habitual hand rotation about the normal (rad).
+        amplitude: habitual size of shear/tilt/twist (1 = nominal).
+        tremor: tremor amplitude (m rms).
+    """
+
+    name: str
+    hand: HandProfile = field(default_factory=HandProfile)
+    force: float = 12.0
+    force_spread: float = 0.2
+    speed: float = 1.0
+    onset: tuple[float, float] = (0.3, 1.2)
+    offset: tuple[float, float] = (0.0, 0.0)
+    placement_spread: float = 0.006
+    yaw: float = 0.0
+    amplitude: float = 1.0
+    tremor: float = 0.0004
+
+    def __post_init__(self) -> None:
+        if self.force <= 0 or self.speed <= 0 or self.amplitude <= 0:
+            raise ConfigError(f"operator {self.name!r}: force, speed, amplitude must be > 0")
+        if not 0.0 <= self.onset[0] <= self.onset[1] <= 3.0:
+            raise ConfigError(f"operator {self.name!r}: onset must be (min, max) within [0, 3] s")
+
+    def draw(self, rng: np.random.Generator) -> MotionParams:
+        """Parameters of one trial: the profile's habits plus random variation."""
+        off = np.asarray(self.offset) + rng.normal(0.0, self.placement_spread, 2)
+        return MotionParams(
+            force=float(self.force * np.exp(rng.normal(0.0, self.force_spread))),
+            speed=float(self.speed * np.exp(rng.normal(0.0, 0.12))),
+            offset=(float(off[0]), float(off[1])),
+            yaw=float(self.yaw + rng.normal(0.0, 0.06)),
+            amplitude=float(self.amplitude * np.exp(rng.normal(0.0, 0.15))),
+            hover=float(rng.uniform(0.025, 0.06)),
+            tremor=float(self.tremor * np.exp(rng.normal(0.0, 0.25))),
+            phase=float(rng.uniform()),
+        )
+
+    def onset_steps(self, rng: np.random.Generator, rate_hz: float = 100.0) -> int:
+        """Frames the prior motion runs before the target starts, drawn from ``onset``."""
+        return int(round(rng.uniform(*self.onset) * rate_hz))
+
+
+OPERATORS: dict[str, Operator] = {
+    op.name: op
+    for op in (
+        Operator("alice", force=12.0, speed=1.0, onset=(0.3, 1.2)),
+        Operator(
+            "bruno",
+            hand=HandProfile(
+                palm_length=0.105,
+                palm_width=0.094,
+                palm_thickness=0.027,
+                finger_lengths=(0.082, 0.091, 0.086, 0.068),
+                thumb_length=0.069,
+                finger_radius=0.0095,
+                palm_mass=0.40,
+                finger_kp=1.6,
+            ),
+            force=18.0,
+            speed=0.85,
+            onset=(0.5, 1.5),
+            offset=(0.006, -0.004),
+            amplitude=1.2,
+            tremor=0.0003,
+        ),
+        Operator(
+            "chen",
+            hand=HandProfile(
+                palm_length=0.086,
+                palm_width=0.077,
+                palm_thickness=0.022,
+                finger_lengths=(0.067, 0.075, 0.071, 0.056),
+                thumb_length=0.056,
+                finger_radius=0.0078,
+                palm_mass=0.27,
+                finger_kp=1.0,
+            ),
+            force=8.0,
+            speed=1.25,
+            onset=(0.2, 0.8),
+            offset=(-0.005, 0.006),
+            yaw=0.08,
+            amplitude=0.85,
+            tremor=0.0005,
+        ),
+        Operator(
+            "dana",
+            hand=HandProfile(
+                palm_length=0.098,
+                palm_width=0.088,
+                palm_thickness=0.025,
+                finger_lengths=(0.076, 0.086, 0.080, 0.064),
+                thumb_length=0.064,
+                finger_kp=1.3,
+            ),
+            force=14.0,
+            speed=1.1,
+            onset=(0.4, 1.0),
+            offset=(0.002, 0.008),
+            yaw=-0.1,
+            amplitude=1.0,
+            tremor=0.0009,
+            placement_spread=0.009,
+        ),
+    )
+}
+OPERATOR_NAMES: tuple[str, ...] = tuple(OPERATORS)
+
+
+def get_operator(name: str) -> Operator:
+    """The named profile; raises :class:`UnknownNameError` listing the valid names."""
+    if name not in OPERATORS:
+        raise UnknownNameError("operator", name, OPERATOR_NAMES)
+    return OPERATORS[name]
+
+
+def parse_operators(spec: str | None) -> tuple[str, ...]:
+    """``"alice,chen"`` → validated names; ``None`` means all profiles."""
+    if spec is None:
+        return OPERATOR_NAMES
+    names = tuple(s.strip() for s in spec.split(",") if s.strip())
+    for n in names:
+        get_operator(n)
+    if not names:
+        raise UnknownNameError("operator", spec, OPERATOR_NAMES)
+    return names
