@@ -90,7 +90,8 @@ class View:
         latency_ms: per-stage time of the last tick.
         rtf: real-time factor over the last second.
         injecting: what the hand is doing (``None`` when idle).
-        bodies: name → ``(pos (3,), wxyz (4,))`` world poses for drawing.
+        xpos: ``(nbody, 3)`` world positions of the model's bodies (``None``: not drawn).
+        xquat: ``(nbody, 4)`` world orientations (wxyz) of the bodies.
         targets: name → ``(pos, wxyz)`` commanded end-effector targets.
         model: name of the active classifier (``None`` when disabled).
     """
@@ -105,7 +106,8 @@ class View:
     latency_ms: dict[str, float] = field(default_factory=dict)
     rtf: float = 0.0
     injecting: dict[str, Any] | None = None
-    bodies: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    xpos: np.ndarray | None = None
+    xquat: np.ndarray | None = None
     targets: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     model: str | None = None
 

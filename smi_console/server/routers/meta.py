@@ -9,6 +9,7 @@ import numpy as np
 from fastapi import APIRouter, Depends
 
 from smi_console.classes import CLASS_SLUGS, display_name
+from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES, view_json
 from smi_console.server.routers.deps import get_state
 from smi_console.server.state import ConsoleState
@@ -65,6 +66,8 @@ def meta() -> dict[str, Any]:
         "channels": list(CHANNELS),
         "rate_hz": RATE_HZ,
         "trajectory_steps": TRAJECTORY_STEPS,
+        "heat_modalities": list(HEAT_MODALITIES),
+        "color_stops": [[p, list(c)] for p, c in COLOR_STOPS],
     }
 
 

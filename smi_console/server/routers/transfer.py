@@ -9,6 +9,7 @@ from typing import Any
 from fastapi import APIRouter, Depends, HTTPException, Request
 from fastapi.responses import FileResponse
 from starlette.background import BackgroundTask
+from starlette.concurrency import run_in_threadpool
 
 from smi_console.server import transfer
 from smi_console.server.routers.deps import get_state, need
@@ -20,10 +21,9 @@ router = APIRouter(prefix="/api", tags=["export/import"])
 @router.get("/export", summary="Download the dataset as one portable file")
 def export(state: ConsoleState = Depends(get_state)) -> FileResponse:
     need(state.dataset, "the trajectory store")
-    exp, _ = transfer.require()
     tmpdir = Path(tempfile.mkdtemp(prefix="smi-export-"))
-    out = tmpdir / "smi-dataset.smi"
-    state.dataset.call(lambda store: exp(store, out))
+    out = tmpdir / "smi-dataset.npz"
+    state.dataset.call(lambda store: transfer.export_to(store, out))
 
     def _cleanup() -> None:
         for p in tmpdir.iterdir():
@@ -33,7 +33,7 @@ def export(state: ConsoleState = Depends(get_state)) -> FileResponse:
     return FileResponse(out, filename=out.name, background=BackgroundTask(_cleanup))
 
 
-@router.post("/import", summary="Import a portable dataset file (raw body; 413 when too big)")
+@router.post("/import", summary="Import an exported .npz (raw request body; 413 when too big)")
 async def import_(request: Request, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
     """Stream the request body to a temporary file, refusing more than ``max_upload_bytes``."""
     need(state.dataset, "the trajectory store")
@@ -41,9 +41,8 @@ async def import_(request: Request, state: ConsoleState = Depends(get_state)) ->
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > limit:
         raise HTTPException(413, f"upload of {declared} bytes exceeds the limit of {limit} bytes")
-    _, imp = transfer.require()
     with tempfile.TemporaryDirectory(prefix="smi-import-") as tmp:
-        path = Path(tmp) / "upload.smi"
+        path = Path(tmp) / "upload.npz"
         size = 0
         with path.open("wb") as f:
             async for chunk in request.stream():
@@ -53,10 +52,12 @@ async def import_(request: Request, state: ConsoleState = Depends(get_state)) ->
                 f.write(chunk)
         if size == 0:
             raise HTTPException(400, "empty upload: send the exported file as the request body")
-        with state.lock:
-            result = state.dataset.call(lambda store: imp(store, path))
-            state.revs.store += 1
-    return {
-        "imported": result if isinstance(result, int | list | dict) else str(result),
-        "bytes": size,
-    }
+
+        def _import() -> list[int]:
+            with state.lock:
+                ids = state.dataset.call(lambda store: transfer.import_from(store, path))
+                state.revs.store += 1
+                return ids
+
+        ids = await run_in_threadpool(_import)
+    return {"imported": len(ids), "ids": ids, "bytes": size}

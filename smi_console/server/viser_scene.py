@@ -1,0 +1,231 @@
+"""The 3D view: the MuJoCo robot in viser, patch heatmaps on the shoulders, EE targets.
+
+Geoms are merged per body and colour into one mesh each, attached under a scene node
+per body whose pose follows the live loop's views. Each patch is one batched mesh of 43
+hexagonal cells (one ``add_batched_meshes_simple`` per patch) whose ``batched_colors``
+are replaced when the frame changes. A click on a cell queues a :class:`Poke`; GUI
+callbacks only queue intents. The publisher thread never blocks the loop: it reads the
+latest immutable view at fixed rates.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from smi_console.server.colors import HEAT_MODALITIES, HeatModality, heat_colors
+from smi_console.server.live import Command, LiveLoop, Poke
+from smi_console.server.meshes import body_meshes, hexagon_prism
+from smi_console.skin.frame import N_CELLS, SIDES, side_index
+from smi_console.skin.layout import CELL_RADIUS_M
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port that is free on ``host`` right now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host if host not in ("", "0.0.0.0") else "127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _mat_to_wxyz(mat: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(mat, np.float64).reshape(9))
+    return q
+
+
+class SceneView:
+    """viser server drawing ``model`` from the views of ``loop``.
+
+    Args:
+        model: the live loop's model (only its static geometry is read).
+        loop: where views come from and pokes go.
+        port: viser port (0: a free one).
+        pose_hz: body pose update rate.
+        heatmap_hz: heatmap colour update rate.
+        modality: initial heatmap modality.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        loop: LiveLoop,
+        *,
+        port: int = 0,
+        pose_hz: float = 30.0,
+        heatmap_hz: float = 30.0,
+        modality: HeatModality = "force",
+    ) -> None:
+        self.model = model
+        self.loop = loop
+        self.port = port
+        self.pose_hz = pose_hz
+        self.heatmap_hz = heatmap_hz
+        self.modality: HeatModality = modality
+        self.server: Any = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._bodies: dict[int, Any] = {}
+        self._heat: dict[str, Any] = {}
+        self._targets: dict[str, Any] = {}
+        self._sent_pose: dict[int, np.ndarray] = {}
+        self._sent_colors: dict[str, np.ndarray] = {}
+        self.updates = {"pose": 0, "heat": 0}  # counters for the benchmark
+
+    def start(self, host: str) -> str:
+        """Start viser on ``host`` (the same as FastAPI) and the publisher; returns its URL."""
+        import viser
+
+        port = self.port or free_port(host)
+        self.server = viser.ViserServer(host=host, port=port, label="SMI Console", verbose=False)
+        self.port = int(self.server.get_port())
+        self._build()
+        self._stop.clear()
+        self._thread = threading.Thread(
+            target=self._publish, name="smi-viser-publisher", daemon=True
+        )
+        self._thread.start()
+        shown = "127.0.0.1" if host in ("0.0.0.0", "::", "") else host
+        return f"http://{shown}:{self.port}/"
+
+    def stop(self) -> None:
+        """Stop the publisher and the viser server."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    def _build(self) -> None:
+        srv, m = self.server, self.model
+        srv.scene.set_up_direction("+z")
+        srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, position=(0, 0, 0.0005))
+        d = mujoco.MjData(m)
+        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
+        if key >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, key)
+        mujoco.mj_forward(m, d)
+        for b in range(1, m.nbody):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
+            self._bodies[b] = srv.scene.add_frame(
+                f"/robot/{name}", show_axes=False, position=d.xpos[b], wxyz=d.xquat[b]
+            )
+        for i, bm in enumerate(body_meshes(m, skip=("left_cell", "right_cell"))):
+            if bm.body == 0:
+                parent = "/world"
+            else:
+                parent = f"/robot/{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bm.body)}"
+            srv.scene.add_mesh_simple(
+                f"{parent}/mesh{i}",
+                bm.vertices,
+                bm.faces,
+                color=tuple(int(255 * c) for c in bm.rgba[:3]),
+                opacity=None if bm.rgba[3] >= 0.999 else float(bm.rgba[3]),
+                flat_shading=True,
+            )
+        verts, faces = hexagon_prism(CELL_RADIUS_M * 0.95, 0.002)
+        for side in SIDES:
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{side}_patch_body")
+            if bid < 0:
+                continue
+            rb = d.xmat[bid].reshape(3, 3)
+            pos, quats = [], []
+            for c in range(N_CELLS):
+                sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{side}_cell{c:02d}")
+                rs = d.site_xmat[sid].reshape(3, 3)
+                local_r = rb.T @ rs
+                pos.append(rb.T @ (d.site_xpos[sid] - d.xpos[bid]) + local_r[:, 2] * 0.004)
+                quats.append(_mat_to_wxyz(local_r))
+            handle = srv.scene.add_batched_meshes_simple(
+                f"/robot/{side}_patch_body/heatmap",
+                verts,
+                faces,
+                batched_wxyzs=np.asarray(quats, np.float32),
+                batched_positions=np.asarray(pos, np.float32),
+                batched_colors=np.full((N_CELLS, 3), 40, np.uint8),
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            handle.on_click(self._poker(side))
+            self._heat[side] = handle
+        gui = srv.gui.add_dropdown("Heatmap", options=HEAT_MODALITIES, initial_value=self.modality)
+
+        @gui.on_update
+        def _(_: Any) -> None:
+            self.modality = gui.value  # the publisher picks it up
+            self._sent_colors.clear()
+
+    def _poker(self, side: str) -> Callable[[Any], None]:
+        def on_click(event: Any) -> None:
+            idx = getattr(event, "instance_index", None)
+            if idx is not None and 0 <= int(idx) < N_CELLS:
+                cmd: Command = Poke(side=side, cell=int(idx))  # type: ignore[arg-type]
+                self.loop.submit(cmd)
+
+        return on_click
+
+    def _publish(self) -> None:
+        period = 1.0 / max(self.pose_hz, self.heatmap_hz)
+        heat_every = max(1, round(max(self.pose_hz, self.heatmap_hz) / self.heatmap_hz))
+        pose_every = max(1, round(max(self.pose_hz, self.heatmap_hz) / self.pose_hz))
+        tick, last_seq = 0, -1
+        next_t = time.perf_counter()
+        while not self._stop.is_set():
+            view = self.loop.view()
+            if view.seq != last_seq:
+                last_seq = view.seq
+                try:
+                    if tick % pose_every == 0:
+                        self._update_poses(view)
+                    if tick % heat_every == 0:
+                        self._update_heat(view.frames)
+                except Exception:  # a client hiccup must not end the publisher
+                    if self._stop.is_set():
+                        return
+            tick += 1
+            next_t += period
+            delay = next_t - time.perf_counter()
+            if delay > 0:
+                self._stop.wait(delay)
+            else:
+                next_t = time.perf_counter()
+
+    def _update_poses(self, view: Any) -> None:
+        if view.xpos is not None and view.xquat is not None:
+            pose = np.hstack([view.xpos, view.xquat])
+            for b, h in self._bodies.items():
+                if b >= len(pose):
+                    break
+                last = self._sent_pose.get(b)
+                if last is not None and np.abs(last - pose[b]).max() < 1e-4:
+                    continue
+                self._sent_pose[b] = pose[b].copy()
+                h.position = pose[b, :3]
+                h.wxyz = pose[b, 3:]
+                self.updates["pose"] += 1
+        for name, (pos, wxyz) in view.targets.items():
+            h = self._targets.get(name)
+            if h is None:
+                h = self.server.scene.add_frame(
+                    f"/targets/{name}", axes_length=0.06, axes_radius=0.004
+                )
+                self._targets[name] = h
+            h.position = np.asarray(pos)
+            h.wxyz = np.asarray(wxyz)
+
+    def _update_heat(self, frames: np.ndarray) -> None:
+        for side, h in self._heat.items():
+            colors = heat_colors(frames[side_index(side)], self.modality)
+            last = self._sent_colors.get(side)
+            if last is not None and np.array_equal(last, colors):
+                continue
+            self._sent_colors[side] = colors
+            h.batched_colors = colors
+            self.updates["heat"] += 1

@@ -1,0 +1,238 @@
+"""The console API in-process: every action, its errors, and the store staying intact."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from fastapi.testclient import TestClient
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.server import ConsoleState
+from smi_console.skin.frame import FRAME_WIDTH, TRAJECTORY_STEPS
+
+
+def _wait_frames(state: ConsoleState, n: int = TRAJECTORY_STEPS, timeout: float = 10.0) -> None:
+    t0 = time.monotonic()
+    while len(state.loop.history(n)) < n:
+        assert time.monotonic() - t0 < timeout, "the idle loop did not tick"
+        time.sleep(0.05)
+
+
+def test_status_reports_a_ticking_loop_and_what_is_available(client: TestClient) -> None:
+    a = client.get("/api/status").json()
+    time.sleep(0.1)
+    b = client.get("/api/status").json()
+    assert b["seq"] > a["seq"]
+    assert b["available"] == {"store": True, "models": True, "training": False}
+    assert b["safety"]["estop"] is False
+
+
+def test_meta_and_layout_describe_17_classes_and_two_43_cell_patches(client: TestClient) -> None:
+    meta = client.get("/api/meta").json()
+    assert meta["classes"] == list(CLASS_SLUGS)
+    assert len(meta["commands"]) == 8
+    lay = client.get("/api/layout").json()
+    left, right = np.array(lay["left"]), np.array(lay["right"])
+    assert left.shape == right.shape == (43, 2)
+    np.testing.assert_allclose(left[:, 0], -right[:, 0])  # mirrored cell order
+    np.testing.assert_allclose(left[:, 1], right[:, 1])
+
+
+def test_inject_rejects_an_unknown_class_listing_the_valid_ones(client: TestClient) -> None:
+    r = client.post("/api/inject", json={"motion": "wave"})
+    assert r.status_code == 422
+    assert "wave" in r.json()["detail"] and "torque-left" in r.json()["detail"]
+
+
+def test_inject_rejects_out_of_range_force_and_bad_patch(client: TestClient) -> None:
+    r = client.post("/api/inject", json={"motion": "push", "force": 50})
+    assert r.status_code == 422 and "force" in r.json()["detail"]
+    r = client.post("/api/inject", json={"motion": "push", "patch": "middle"})
+    assert r.status_code == 422 and "patch" in r.json()["detail"]
+    r = client.post("/api/poke", json={"patch": "left", "cell": 43})
+    assert r.status_code == 422 and "cell" in r.json()["detail"]
+
+
+def test_inject_reaches_the_loop(client: TestClient, console_state: ConsoleState) -> None:
+    r = client.post("/api/inject", json={"motion": "push", "patch": "both", "hold": True})
+    assert r.json()["sides"] == ["left", "right"]
+    time.sleep(0.1)
+    assert console_state.loop.view().injecting["motion"] == "push"
+    client.post("/api/inject/stop")
+    time.sleep(0.1)
+    assert console_state.loop.view().injecting is None
+
+
+def test_estop_latches_until_released_and_blocks_teleop(client: TestClient) -> None:
+    client.post("/api/teleop", json={"enabled": True})
+    client.post("/api/estop")
+    time.sleep(0.1)
+    s = client.get("/api/status").json()["safety"]
+    assert s["estop"] is True and s["teleop"] is False
+    client.post("/api/teleop", json={"enabled": True})
+    time.sleep(0.1)
+    assert client.get("/api/status").json()["safety"]["teleop"] is False
+    client.post("/api/estop/release")
+    client.post("/api/teleop", json={"enabled": True})
+    time.sleep(0.1)
+    s = client.get("/api/status").json()["safety"]
+    assert s["estop"] is False and s["teleop"] is True
+
+
+def test_that_was_wrong_saves_the_last_375_frames_relabelled(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    _wait_frames(console_state)
+    r = client.post("/api/record/wrong", json={"label": "pull", "patch": "both"})
+    assert r.status_code == 200, r.text
+    ids = r.json()["ids"]
+    assert len(ids) == 2
+    items = client.get("/api/trajectories", params={"tag": "correction"}).json()["items"]
+    assert sorted(i["id"] for i in items) == sorted(ids)
+    assert {i["label"] for i in items} == {"pull"} and {i["side"] for i in items} == {
+        "left",
+        "right",
+    }
+    t = client.get(f"/api/trajectories/{ids[0]}").json()
+    assert (t["steps"], t["width"]) == (TRAJECTORY_STEPS, FRAME_WIDTH)
+
+
+def test_record_without_label_or_injection_is_a_400(client: TestClient) -> None:
+    r = client.post("/api/record", json={})
+    assert r.status_code == 400 and "label" in r.json()["detail"]
+
+
+def test_record_labels_with_the_injected_motion_and_refuses_a_second_one(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    client.post("/api/inject", json={"motion": "grab-left", "patch": "left"})
+    r = client.post("/api/record", json={})
+    assert r.status_code == 200 and r.json()["label"] == "grab-left"
+    assert client.post("/api/record", json={"label": "push"}).status_code == 409
+    t0 = time.monotonic()
+    while not (console_state.recording or {}).get("finished"):
+        assert time.monotonic() - t0 < 15
+        time.sleep(0.1)
+    assert "error" not in console_state.recording
+    items = client.get("/api/trajectories", params={"label": "grab-left"}).json()["items"]
+    assert len(items) == 1 and items[0]["side"] == "left" and items[0]["source"] == "recorded"
+
+
+def _one(client: TestClient, console_state: ConsoleState) -> int:
+    _wait_frames(console_state)
+    return client.post("/api/record/wrong", json={"label": "push", "patch": "right"}).json()["ids"][
+        0
+    ]
+
+
+def test_relabel_tag_delete_and_undo(client: TestClient, console_state: ConsoleState) -> None:
+    tid = _one(client, console_state)
+    r = client.patch(f"/api/trajectories/{tid}", json={"label": "pull", "add_tags": ["good"]})
+    assert r.json()["label"] == "pull" and "good" in r.json()["tags"]
+    assert client.delete(f"/api/trajectories/{tid}").status_code == 200
+    assert client.get("/api/trajectories").json()["total"] == 0
+    assert client.get("/api/trajectories", params={"include_deleted": True}).json()["total"] == 1
+    assert client.post("/api/trajectories/undo").json() == {"op": "delete", "id": tid}
+    assert client.get("/api/trajectories").json()["items"][0]["label"] == "pull"
+    counts = client.get("/api/counts").json()
+    assert counts["counts"][CLASS_SLUGS.index("pull")] == 1 and sum(counts["counts"]) == 1
+
+
+def test_bad_edits_are_rejected_and_change_nothing(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    tid = _one(client, console_state)
+    before = client.get("/api/trajectories").json()
+    r = client.patch(f"/api/trajectories/{tid}", json={"label": "jump"})
+    assert r.status_code == 422 and "jump" in r.json()["detail"]
+    assert client.patch("/api/trajectories/9999", json={"label": "pull"}).status_code == 404
+    assert client.delete("/api/trajectories/9999").status_code == 404
+    assert client.get("/api/trajectories/abc").status_code == 422
+    assert client.get("/api/trajectories", params={"label": "jump"}).status_code == 422
+    assert client.get("/api/trajectories").json() == before
+
+
+def test_export_then_import_doubles_the_dataset(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    _one(client, console_state)
+    blob = client.get("/api/export").content
+    assert blob[:2] == b"PK"  # a zip (.npz)
+    console_state.config = type(console_state.config)(port=0, viser=False)  # default upload limit
+    r = client.post("/api/import", content=blob)
+    assert r.status_code == 200, r.text
+    assert r.json()["imported"] == 1
+    items = client.get("/api/trajectories").json()["items"]
+    assert sorted(i["source"] for i in items) == ["imported", "recorded"]
+
+
+def test_oversized_and_corrupt_uploads_are_refused_without_touching_the_store(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    _one(client, console_state)
+    before = client.get("/api/trajectories").json()
+    r = client.post("/api/import", content=b"x" * (65 * 1024))
+    assert r.status_code == 413 and "limit" in r.json()["detail"]
+    r = client.post("/api/import", content=b"PK\x03\x04 not really a zip")
+    assert 400 <= r.status_code < 500
+    assert client.post("/api/import", content=b"").status_code == 400
+    assert client.get("/api/trajectories").json() == before
+
+
+def test_models_list_activate_and_rollback(
+    client: TestClient, console_state: ConsoleState, tmp_path
+) -> None:
+    assert client.get("/api/models").json() == {"active": None, "items": []}
+    assert client.post("/api/models/v0009/activate").status_code == 404
+    assert client.post("/api/models/rollback").status_code == 400
+    reg = console_state.registry
+    for k in range(2):
+        src = tmp_path / f"m{k}"
+        src.mkdir()
+        (src / "model.json").write_text("{}")
+        reg.add(src, copy=True, metrics={"acc": 0.5 + k / 10})
+    assert client.post("/api/models/v0002/activate").json()["version"] == "v0002"
+    time.sleep(0.1)
+    assert console_state.loop.view().model == "v0002"
+    assert client.post("/api/models/rollback").json()["version"] == "v0001"
+    listing = client.get("/api/models").json()
+    assert listing["active"] == "v0001" and [v["version"] for v in listing["items"]] == [
+        "v0002",
+        "v0001",
+    ]
+
+
+def test_training_is_a_503_when_the_console_has_no_job_runner(client: TestClient) -> None:
+    r = client.post("/api/train", json={"epochs": 1})
+    assert r.status_code == 503 and "training" in r.json()["detail"]
+
+
+def test_suggestions_rank_classes_by_confusion_and_scarcity(
+    client: TestClient, console_state
+) -> None:
+    from smi_console.server.suggest import suggestions
+
+    conf = np.eye(17) * 10
+    conf[3, 3], conf[3, 5] = 2, 8
+    per_class = [1.0] * 17
+    per_class[3] = 0.2
+    counts = {c: 10 for c in CLASS_SLUGS}
+    top = suggestions({"per_class": per_class, "confusion": conf.tolist()}, counts)
+    assert top[0]["class"] == CLASS_SLUGS[3] and CLASS_SLUGS[5] in top[0]["why"]
+    counts[CLASS_SLUGS[7]] = 1
+    top = suggestions(None, counts)
+    assert [t["class"] for t in top] == [CLASS_SLUGS[7]]
+
+
+def test_stream_sends_at_least_20_messages_a_second(client: TestClient) -> None:
+    with client.websocket_connect("/api/stream") as ws:
+        first = ws.receive_json()
+        t0 = time.monotonic()
+        n = 0
+        while time.monotonic() - t0 < 1.0:
+            msg = ws.receive_json()
+            n += 1
+    assert n >= 20
+    assert {"probs", "commands", "safety", "frames", "revs"} <= set(first)
+    assert msg["seq"] > first["seq"]

@@ -1,0 +1,149 @@
+// The console page: live view, injection, safety; labelling and training live in their modules.
+import { decodeFrames, get, post, stream, url } from "./api.js";
+import { drawBars, Heatmap, History, setStops } from "./draw.js";
+import { initData, onStoreRev, playback } from "./data.js";
+import { initTrain, onJob, onModelsRev } from "./train.js";
+
+const $ = (id) => document.getElementById(id);
+export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {} };
+
+export function toast(msg, bad = false) {
+  const el = $("inject-state");
+  el.textContent = msg; el.style.color = bad ? "#e5484d" : "";
+  console[bad ? "warn" : "log"](msg);
+}
+
+export async function act(fn, ok) {
+  try { const r = await fn(); if (ok) toast(typeof ok === "function" ? ok(r) : ok); return r; }
+  catch (e) { toast(`${e.status || ""} ${e.message}`, true); alert(e.message); return null; }
+}
+
+function fillSelect(sel, items, labels) {
+  for (let i = 0; i < items.length; i++) {
+    const o = document.createElement("option"); o.value = items[i]; o.textContent = labels ? labels[i] : items[i];
+    sel.appendChild(o);
+  }
+}
+
+function tabs() {
+  document.querySelectorAll(".tabs button").forEach((b) => b.addEventListener("click", () => {
+    document.querySelectorAll(".tabs button").forEach((x) => x.classList.toggle("active", x === b));
+    document.querySelectorAll(".tab").forEach((t) => t.classList.toggle("hidden", t.id !== "tab-" + b.dataset.tab));
+  }));
+}
+
+function injectBody(hold) {
+  return {
+    patch: $("inj-patch").value, motion: $("inj-motion").value, operator: $("inj-operator").value,
+    force: parseFloat($("inj-force").value), duration_s: parseFloat($("inj-duration").value), hold,
+  };
+}
+
+function fire() { act(() => post("/api/inject", injectBody(false)), (r) => `injected ${r.motion} on ${r.sides.join("+")}`); }
+function toggleHold() {
+  if (ui.hold) act(() => post("/api/inject/stop"), "released");
+  else act(() => post("/api/inject", injectBody(true)), (r) => `holding ${r.motion}`);
+  ui.hold = !ui.hold; $("btn-hold").classList.toggle("active", ui.hold);
+}
+function estop() {
+  const latched = ui.last && ui.last.safety && ui.last.safety.estop;
+  act(() => post(latched ? "/api/estop/release" : "/api/estop"), latched ? "e-stop released" : "E-STOP latched");
+}
+function teleop() {
+  const on = ui.last && ui.last.safety && ui.last.safety.teleop;
+  act(() => post("/api/teleop", { enabled: !on }), on ? "teleop disabled" : "teleop enabled");
+}
+
+function keys() {
+  document.addEventListener("keydown", (ev) => {
+    if (["INPUT", "SELECT", "TEXTAREA"].includes(document.activeElement.tagName) && ev.key !== "Escape") return;
+    const sel = $("inj-motion");
+    const k = ev.key;
+    if (k === "Escape" || k === "e" || k === "E") estop();
+    else if (k === "i" || k === "I") fire();
+    else if (k === "h" || k === "H") toggleHold();
+    else if (k === "t" || k === "T") teleop();
+    else if (k === "1" || k === "2" || k === "3") $("inj-patch").value = ["left", "right", "both"][+k - 1];
+    else if (k === "[" || k === "]") sel.selectedIndex = (sel.selectedIndex + (k === "]" ? 1 : sel.options.length - 1)) % sel.options.length;
+    else if (k === "r" || k === "R") $("btn-record").click();
+    else if (k === "w" || k === "W") $("btn-wrong").click();
+    else if ((k === "z" || k === "Z") && (ev.ctrlKey || ev.metaKey)) $("btn-undo").click();
+    else return;
+    ev.preventDefault();
+  });
+}
+
+function pill(id, text, cls) { const el = $(id); el.textContent = text; el.className = "pill " + (cls || ""); }
+
+function render(m) {
+  const names = ui.meta.class_names;
+  const probs = m.probs;
+  drawBars($("bars-left"), probs ? probs[0] : null, names);
+  drawBars($("bars-right"), probs ? probs[1] : null, names);
+  $("pred-left").textContent = m.pred[0] || "—";
+  $("pred-right").textContent = m.pred[1] || "—";
+  ui.history.push(probs);
+  ui.history.draw();
+  if (!playback.active) {
+    ui.heat.draw(decodeFrames(m.frames), $("modality").value, m.ft);
+    $("ft").textContent = "F_t (N)  left " + m.ft[0].map((v) => v.toFixed(2)).join(" ") + "   right " + m.ft[1].map((v) => v.toFixed(2)).join(" ");
+  }
+  const cmd = ui.meta.commands;
+  $("commands").innerHTML = "<tr><th></th>" + cmd.map((c) => `<th>${c}</th>`).join("") + "</tr>" +
+    ["left", "right"].map((s, i) => `<tr><td>${s}</td>` + m.commands[i].map((v, j) => `<td data-cmd="${s}-${cmd[j]}">${v.toFixed(3)}</td>`).join("") + "</tr>").join("");
+  const sf = m.safety || {};
+  $("safety").textContent = "safety: " + Object.entries(sf).map(([k, v]) => `${k}=${typeof v === "object" ? JSON.stringify(v) : v}`).join("  ");
+  $("latency").textContent = "latency (ms): " + (Object.entries(m.latency_ms).map(([k, v]) => `${k} ${v.toFixed(2)}`).join("  ") || "—");
+  const es = $("btn-estop");
+  es.classList.toggle("latched", !!sf.estop); es.textContent = sf.estop ? "E-STOP LATCHED — release" : "E-STOP";
+  $("btn-teleop").textContent = "Teleop: " + (sf.teleop ? "on" : "off");
+  $("btn-teleop").classList.toggle("active", !!sf.teleop);
+  pill("pill-sim", sf.simulation === false ? "sim off" : "sim t=" + m.t.toFixed(1) + " s", sf.simulation === false ? "warn" : "ok");
+  pill("pill-model", m.model ? "model " + m.model : "classifier off", m.model ? "ok" : "warn");
+  pill("pill-watchdog", "watchdog " + (sf.watchdog ?? "?"), sf.watchdog === "ok" || sf.watchdog === true ? "ok" : "bad");
+  pill("pill-rtf", "RTF " + m.rtf.toFixed(2), m.rtf >= 0.95 ? "ok" : "warn");
+  $("inject-state").dataset.injecting = m.injecting ? JSON.stringify(m.injecting) : "";
+  $("banners").innerHTML = (m.banners || []).map((b) => `<div>${b}</div>`).join("");
+  const rec = m.recording;
+  $("rec-progress").value = rec && !rec.finished ? rec.done : 0;
+  $("rec-state").textContent = rec ? (rec.finished ? (rec.error ? "recording failed: " + rec.error : `recorded ${rec.label} (ids ${(rec.ids || []).join(", ")})`) : `recording ${rec.label}… ${rec.done}/${rec.steps}`) : "";
+  if (m.revs.store !== ui.revs.store) onStoreRev();
+  if (m.revs.models !== ui.revs.models) onModelsRev();
+  if (m.revs.job !== ui.revs.job) onJob(m.job);
+  ui.revs = m.revs;
+}
+
+async function main() {
+  ui.meta = await get("/api/meta");
+  setStops(ui.meta.color_stops);
+  const status = await get("/api/status");
+  const layout = await get("/api/layout");
+  ui.heat = new Heatmap($("heatmap"), layout);
+  ui.history = new History($("history"));
+  fillSelect($("inj-motion"), ui.meta.classes, ui.meta.class_names);
+  fillSelect($("inj-operator"), ui.meta.operators);
+  $("inj-force").addEventListener("input", () => { $("inj-force-v").textContent = (+$("inj-force").value).toFixed(1); });
+  if (status.viser_url) {
+    $("viser").src = status.viser_url; $("viser-link").href = status.viser_url;
+  } else {
+    $("viser").classList.add("hidden"); $("viser-missing").classList.remove("hidden");
+  }
+  $("heatmap").addEventListener("click", (ev) => {
+    const r = $("heatmap").getBoundingClientRect();
+    const sx = $("heatmap").width / r.width, sy = $("heatmap").height / r.height;
+    const hit = ui.heat.hit((ev.clientX - r.left) * sx, (ev.clientY - r.top) * sy);
+    if (hit) act(() => post("/api/poke", { patch: hit.side, cell: hit.cell }), `poked ${hit.side} cell ${hit.cell}`);
+  });
+  $("btn-inject").onclick = fire;
+  $("btn-hold").onclick = toggleHold;
+  $("btn-estop").onclick = estop;
+  $("btn-teleop").onclick = teleop;
+  $("btn-reset").onclick = () => act(() => post("/api/reset"), "scene reset");
+  $("btn-export").href = url("/api/export");
+  tabs(); keys();
+  initData(); initTrain();
+  stream((m) => { ui.last = m; window.__smi_last = m; render(m); }, (ok) => pill("pill-conn", ok ? "connected" : "offline", ok ? "ok" : "bad"));
+  document.body.dataset.ready = "1";
+}
+
+main();

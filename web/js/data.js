@@ -1,0 +1,115 @@
+// Labelling: record, "that was wrong", trajectory list, playback, relabel/tag/delete/undo, counts.
+import { api, decodeFrames, del, get, patch, post } from "./api.js";
+import { act, toast, ui } from "./app.js";
+import { drawCounts } from "./draw.js";
+
+const $ = (id) => document.getElementById(id);
+export const playback = { active: false, frames: null, steps: 0, side: "right", timer: null };
+
+function fill(sel, items, labels) {
+  items.forEach((v, i) => {
+    const o = document.createElement("option"); o.value = v; o.textContent = labels ? labels[i] : v; sel.appendChild(o);
+  });
+}
+
+function filters() {
+  const q = new URLSearchParams();
+  for (const [k, id] of [["label", "f-label"], ["side", "f-side"], ["operator", "f-operator"], ["source", "f-source"], ["tag", "f-tag"]]) {
+    const v = $(id).value.trim(); if (v) q.set(k, v);
+  }
+  return q.toString();
+}
+
+function classOptions(selected) {
+  return ui.meta.classes.map((c) => `<option ${c === selected ? "selected" : ""}>${c}</option>`).join("");
+}
+
+export async function refreshList() {
+  let data;
+  try { data = await get("/api/trajectories?" + filters()); }
+  catch (e) { $("traj-total").textContent = e.message; return; }
+  $("traj-total").textContent = `${data.total} trajectories`;
+  const rows = data.items.map((r) => `<tr data-id="${r.id}">
+    <td>${r.id}</td><td><select class="relabel">${classOptions(r.label)}</select></td><td>${r.side}</td>
+    <td>${r.operator}</td><td>${r.source}</td><td class="tags">${r.tags.join(", ")}</td>
+    <td><button class="play">play</button> <button class="tag-add">+tag</button> <button class="delete">delete</button></td></tr>`);
+  $("traj-table").innerHTML = "<tr><th>id</th><th>label</th><th>patch</th><th>operator</th><th>source</th><th>tags</th><th></th></tr>" + rows.join("");
+}
+
+async function refreshCounts() {
+  try {
+    const c = await get("/api/counts");
+    drawCounts($("counts"), c.counts, c.classes);
+    const s = await get("/api/suggestions");
+    $("suggestions").innerHTML = s.items.map((x) => `<li><b>${x.class}</b> <span class="muted">${x.why}</span></li>`).join("") || "<li class=muted>nothing stands out</li>";
+  } catch (e) { $("suggestions").innerHTML = `<li class=muted>${e.message}</li>`; }
+}
+
+export function onStoreRev() { refreshList(); refreshCounts(); }
+
+function drawPlayback() {
+  const i = +$("pb-scrub").value, W = 301;
+  const frame = new Float32Array(602);
+  const off = playback.side === "left" ? 0 : W;
+  frame.set(playback.frames.subarray(i * W, (i + 1) * W), off);
+  const sides = { left: playback.side === "left" ? 0 : null, right: playback.side === "right" ? W : null };
+  ui.heat.draw(frame, $("modality").value, null, sides);
+  $("pb-info").textContent = `#${playback.id} ${playback.label} (${playback.side}) step ${i + 1}/${playback.steps}`;
+}
+
+async function startPlayback(id) {
+  const t = await act(() => get(`/api/trajectories/${id}`));
+  if (!t) return;
+  Object.assign(playback, { active: true, frames: decodeFrames(t.frames), steps: t.steps, side: t.record.side, id, label: t.record.label });
+  $("pb-scrub").max = t.steps - 1; $("pb-scrub").value = 0;
+  $("playback").classList.remove("hidden"); $("heat-mode").textContent = "playback";
+  drawPlayback();
+}
+
+function stopPlayback() {
+  clearInterval(playback.timer); playback.timer = null; playback.active = false;
+  $("playback").classList.add("hidden"); $("heat-mode").textContent = "live";
+}
+
+function togglePlay() {
+  if (playback.timer) { clearInterval(playback.timer); playback.timer = null; $("pb-play").textContent = "▶"; return; }
+  $("pb-play").textContent = "⏸";
+  playback.timer = setInterval(() => {
+    const s = $("pb-scrub"); s.value = (+s.value + 4) % playback.steps; drawPlayback();
+  }, 40);  // 4 steps per 40 ms = real time at 100 Hz
+}
+
+export function initData() {
+  fill($("rec-label"), ui.meta.classes);
+  fill($("wrong-label"), ui.meta.classes);
+  fill($("f-label"), ui.meta.classes);
+  $("btn-record").onclick = () => act(() => post("/api/record", { label: $("rec-label").value || null, patch: $("rec-patch").value }), (r) => `recording ${r.label}…`);
+  $("btn-wrong").onclick = () => act(() => post("/api/record/wrong", { label: $("wrong-label").value, patch: $("rec-patch").value }), (r) => `saved ${r.ids.length} correction(s) as ${r.label}`);
+  $("btn-undo").onclick = () => act(() => post("/api/trajectories/undo"), (r) => `undid ${r.op} of #${r.id}`);
+  for (const id of ["f-label", "f-side", "f-source"]) $(id).onchange = refreshList;
+  for (const id of ["f-operator", "f-tag"]) $(id).onchange = refreshList;
+  $("traj-table").addEventListener("click", (ev) => {
+    const tr = ev.target.closest("tr[data-id]"); if (!tr) return;
+    const id = +tr.dataset.id;
+    if (ev.target.classList.contains("play")) startPlayback(id);
+    else if (ev.target.classList.contains("delete")) act(() => del(`/api/trajectories/${id}`), `deleted #${id} (undo to restore)`);
+    else if (ev.target.classList.contains("tag-add")) {
+      const tag = prompt("tag to add"); if (tag) act(() => patch(`/api/trajectories/${id}`, { add_tags: [tag] }), `tagged #${id}`);
+    }
+  });
+  $("traj-table").addEventListener("change", (ev) => {
+    if (!ev.target.classList.contains("relabel")) return;
+    const id = +ev.target.closest("tr").dataset.id;
+    act(() => patch(`/api/trajectories/${id}`, { label: ev.target.value }), `relabelled #${id} as ${ev.target.value}`);
+  });
+  $("pb-scrub").oninput = drawPlayback;
+  $("pb-play").onclick = togglePlay;
+  $("pb-close").onclick = stopPlayback;
+  $("import-file").onchange = async () => {
+    const f = $("import-file").files[0]; if (!f) return;
+    await act(() => api("POST", "/api/import", f), (r) => `imported ${JSON.stringify(r.imported)}`);
+    $("import-file").value = "";
+  };
+  onStoreRev();
+  void toast;
+}

@@ -1,0 +1,61 @@
+// Retrain: start/cancel, progress and curves, comparison with the current model, model list.
+import { get, post } from "./api.js";
+import { act, ui } from "./app.js";
+import { drawConfusion, drawCurves } from "./draw.js";
+
+const $ = (id) => document.getElementById(id);
+let shownResult = null;
+
+function pct(v) { return v == null ? "—" : (100 * v).toFixed(1) + "%"; }
+
+function renderResult(job) {
+  const cur = job.current ? job.current.metrics || {} : {};
+  const neu = job.metrics || {};
+  const names = ui.meta.classes;
+  const pcur = cur.per_class || [], pnew = neu.per_class || [];
+  const rows = [`<tr><th></th><th>current ${job.current ? job.current.version : "(none)"}</th><th>new ${job.version}</th></tr>`,
+    `<tr><td><b>val ACC</b></td><td>${pct(cur.acc)}</td><td>${pct(neu.acc)}</td></tr>`];
+  names.forEach((n, i) => rows.push(`<tr><td>${n}</td><td>${pct(pcur[i])}</td><td>${pct(pnew[i])}</td></tr>`));
+  $("tr-compare").innerHTML = rows.join("");
+  drawConfusion($("cm-current"), cur.confusion, names);
+  drawConfusion($("cm-new"), neu.confusion, names);
+  $("tr-result").classList.remove("hidden");
+  $("btn-activate-new").onclick = () => act(() => post(`/api/models/${job.version}/activate`), `activated ${job.version}`).then(() => $("tr-result").classList.add("hidden"));
+  $("btn-keep").onclick = () => $("tr-result").classList.add("hidden");
+}
+
+export function onJob(job) {
+  if (!job) return;
+  const h = job.history || [];
+  const epochs = job.epochs || 1;
+  $("tr-progress").max = epochs; $("tr-progress").value = job.state === "done" ? epochs : job.epoch || 0;
+  $("tr-state").textContent = `${job.state}${job.version ? " " + job.version : ""} · epoch ${job.epoch || 0}/${epochs}` + (job.error ? " · " + job.error.split("\n")[0] : "");
+  $("tr-state").dataset.state = job.state;
+  drawCurves($("tr-curves"), [
+    { name: "loss", color: "#f0b429", values: h.map((x) => x.loss) },
+    { name: "val ACC", color: "#38c172", values: h.map((x) => x.val_acc), max: 1 },
+  ]);
+  if (job.state === "done" && shownResult !== job.version) { shownResult = job.version; renderResult(job); }
+}
+
+export async function onModelsRev() {
+  let m;
+  try { m = await get("/api/models"); } catch (e) { $("model-table").innerHTML = `<tr><td>${e.message}</td></tr>`; return; }
+  $("model-table").innerHTML = "<tr><th>version</th><th>val ACC</th><th>data hash</th><th>date</th><th>note</th><th></th></tr>" +
+    m.items.map((v) => `<tr data-version="${v.version}" class="${v.version === m.active ? "selected" : ""}"><td>${v.version}${v.version === m.active ? " (active)" : ""}</td>
+      <td>${pct(v.metrics.acc)}</td><td>${(v.data_hash || "").slice(0, 10)}</td><td>${new Date(v.created * 1000).toLocaleString()}</td><td>${v.note}</td>
+      <td>${v.version === m.active ? "" : '<button class="activate">activate</button>'}</td></tr>`).join("");
+}
+
+export function initTrain() {
+  $("btn-train").onclick = () => act(() => post("/api/train", { epochs: +$("tr-epochs").value, fine_tune: $("tr-finetune").checked }), (j) => `retrain ${j.version} started`);
+  $("btn-train-cancel").onclick = () => act(() => post("/api/train/cancel"), "cancel requested");
+  $("btn-rollback").onclick = () => act(() => post("/api/models/rollback"), (v) => `rolled back to ${v.version}`);
+  $("model-table").addEventListener("click", (ev) => {
+    if (!ev.target.classList.contains("activate")) return;
+    const v = ev.target.closest("tr").dataset.version;
+    act(() => post(`/api/models/${v}/activate`), `activated ${v}`);
+  });
+  onModelsRev();
+  get("/api/train").then(onJob).catch(() => { $("tr-state").textContent = "training not available"; });
+}
