@@ -19,7 +19,7 @@ class Inject:
     motion: str  # class slug
     force: float = 1.0  # force level, 1 = the operator's nominal force
     duration_s: float = 2.0  # motion length (s)
-    operator: str = "default"  # operator profile
+    operator: str = "default"  # operator profile ("default": the first profile)
     hold: bool = False  # repeat until a StopInject arrives
 
 

@@ -40,13 +40,18 @@ def _resolve():
 _PSEUDO_FORCE, K_F_USED = _resolve()
 
 
-def force_magnitude(frame: np.ndarray, side: Side) -> float:
-    """``|F_t|`` (N) of one 301-wide patch frame of ``side``."""
+def pseudo_force_vector(frame: np.ndarray, side: Side) -> np.ndarray:
+    """``F_t`` ``(3,)`` (N, patch frame) of one 301-wide patch frame of ``side``."""
     side_index(side)
     frame = np.asarray(frame)
     if frame.shape != (FRAME_WIDTH,):
-        raise ShapeError(f"force_magnitude: expected a ({FRAME_WIDTH},) frame, got {frame.shape}")
-    return float(np.linalg.norm(_PSEUDO_FORCE(frame, side, K_F_USED)))
+        raise ShapeError(f"pseudo-force: expected a ({FRAME_WIDTH},) frame, got {frame.shape}")
+    return np.asarray(_PSEUDO_FORCE(frame, side, K_F_USED), dtype=np.float64)
+
+
+def force_magnitude(frame: np.ndarray, side: Side) -> float:
+    """``|F_t|`` (N) of one 301-wide patch frame of ``side``."""
+    return float(np.linalg.norm(pseudo_force_vector(frame, side)))
 
 
 def uses_skin_pseudo_force() -> bool:

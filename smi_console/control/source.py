@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from typing import Any, Protocol, runtime_checkable
 
-import mujoco
 import numpy as np
 
 from smi_console.errors import ShapeError
@@ -20,10 +19,10 @@ from smi_console.errors import ShapeError
 class FrameSource(Protocol):
     """Anything that yields one ``(2, 301)`` skin frame per 100 Hz tick."""
 
-    def before_step(self, data: mujoco.MjData) -> None:
-        """Called before every physics step of the tick (drive a hand, or nothing)."""
+    def begin(self, t: float) -> None:
+        """Called at loop time ``t`` before the tick's physics (drive a hand, or nothing)."""
 
-    def read(self, scene: Any, t: float) -> np.ndarray | None:
+    def read(self, t: float) -> np.ndarray | None:
         """The frame of the tick that just ended, or ``None`` if none arrived."""
 
     def handle(self, intent: Any, t: float) -> bool:
@@ -65,10 +64,10 @@ class ReplaySource:
         self.loop = loop
         self.index = 0
 
-    def before_step(self, data: mujoco.MjData) -> None:
+    def begin(self, t: float) -> None:
         """Nothing to drive."""
 
-    def read(self, scene: Any, t: float) -> np.ndarray | None:
+    def read(self, t: float) -> np.ndarray | None:
         """The next stored frame."""
         if self.index >= len(self.frames):
             if not self.loop:

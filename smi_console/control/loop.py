@@ -1,0 +1,357 @@
+"""The live loop: one object owns the MuJoCo state and runs the whole chain.
+
+Rates: physics at the scene's timestep (1 kHz by default), skin frames and inference at
+100 Hz (one :meth:`TeleopLoop.tick`), commands at the mapping's rate (20 Hz: every 5th
+tick), IK every ``ik_every`` ticks (default every tick, 100 Hz, tracking the latest
+command). Order within a tick:
+
+1. apply queued intents (:mod:`.commands`) - the only way other threads change anything;
+2. the source moves its hands (``begin``), physics advances 10 ms;
+3. sensing: the source's frame, checked by the safety layer (watchdog, malformed);
+4. inference: the classifier steps both patches;
+5. mapping: the window average and, on command ticks, eqs. 9-10 then the safety gate;
+6. IK / wheels / grippers: targets to the robot's actuators;
+7. publish an immutable :class:`~.snapshot.Snapshot`.
+
+:meth:`run` ticks as fast as possible (tests, benchmarks, scripted teleop) or in real
+time; :meth:`start`/:meth:`stop` run it in real time on a thread of its own.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS, NO_TOUCH
+from smi_console.errors import SmiError
+from smi_console.skin.frame import SIDES
+
+from .actuation import RobotActuators
+from .commands import (
+    EStop,
+    Inject,
+    Intent,
+    Poke,
+    Release,
+    ResetScene,
+    StopInject,
+    SwapModel,
+    Teleop,
+)
+from .force import pseudo_force_vector
+from .frames import twists_in_base
+from .ik import DualArmIK, IKConfig
+from .mapping import N_COMMANDS, Mapper, MappingConfig
+from .safety import SafetyConfig, SafetyMonitor
+from .snapshot import Snapshot, frozen
+from .source import Classifier, FrameSource
+from .timing import StageTimer
+
+FRAME_S = 0.01
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """How the live loop runs.
+
+    Attributes:
+        mapping: gains, deadzones, saturations and the class table.
+        safety: stops, watchdog, e-stop and limits.
+        ik: arm IK weights and limits.
+        ik_every: run the IK every this many 100 Hz ticks.
+        teleop: teleoperation enabled at start.
+        onset_force_n: contact onset for the latency measure: total force crossing this (N).
+        history: skin frames kept for :meth:`TeleopLoop.history`.
+    """
+
+    mapping: MappingConfig = field(default_factory=MappingConfig.load)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    ik: IKConfig = field(default_factory=IKConfig)
+    ik_every: int = 1
+    teleop: bool = True
+    onset_force_n: float = 0.5
+    history: int = 1500
+
+
+class TeleopLoop:
+    """Physics, skin, classifier, mapping, safety and IK in one loop (module docstring).
+
+    Args:
+        scene: a robot scene (``smi_console.sim.scene.Scene``), stepped only by this loop.
+        source: where frames come from (:mod:`.source`).
+        classifier: a streaming classifier, or ``None`` (then nothing moves).
+        config: rates, gains and limits.
+        model_name: shown in snapshots.
+    """
+
+    def __init__(
+        self,
+        scene,
+        source: FrameSource,
+        classifier: Classifier | None = None,
+        config: LoopConfig | None = None,
+        model_name: str | None = None,
+    ) -> None:
+        self.config = cfg = config or LoopConfig()
+        self.scene = scene
+        self.source = source
+        self.sides = SIDES
+        self.timer = StageTimer()
+        self.safety = SafetyMonitor(cfg.safety)
+        self.actuators = RobotActuators(scene.model)
+        self._intents: queue.SimpleQueue[Intent] = queue.SimpleQueue()
+        self._history: deque[np.ndarray] = deque(maxlen=cfg.history)
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self.teleop = cfg.teleop
+        self.last_error = ""
+        self.latencies: dict[str, list[float]] = {s: [] for s in SIDES}
+        self._set_classifier(classifier, model_name)
+        self.scene.reset()
+        self.ik = DualArmIK(scene.model, scene.data, cfg.ik, self.sides)
+        self._reset_state()
+
+    # -- public API --------------------------------------------------------------------
+    def submit(self, intent: Intent) -> None:
+        """Queue an intent for the next tick (thread-safe, never blocks)."""
+        self._intents.put(intent)
+
+    def snapshot(self) -> Snapshot:
+        """The latest published snapshot."""
+        return self._snapshot
+
+    def history(self, n: int) -> np.ndarray:
+        """The last ``n`` skin frames, ``(k, 2, 301)`` with ``k <= n``, oldest first."""
+        items = list(self._history)[-n:] if n > 0 else []
+        return np.stack(items) if items else np.zeros((0, 2, 301), np.float32)
+
+    def run(self, duration_s: float, realtime: bool = False) -> Snapshot:
+        """Tick for ``duration_s`` simulated seconds (as fast as possible unless ``realtime``)."""
+        n = int(round(duration_s / FRAME_S))
+        next_wall = time.perf_counter()
+        for _ in range(n):
+            self.tick()
+            if realtime:
+                next_wall += FRAME_S
+                delay = next_wall - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+                else:
+                    next_wall = time.perf_counter()
+        return self._snapshot
+
+    def start(self) -> None:
+        """Tick in real time on a thread of its own until :meth:`stop`."""
+        if self._thread is not None:
+            return
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run_thread, name="smi-teleop", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop the thread started by :meth:`start` and wait for it."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+
+    def _run_thread(self) -> None:
+        next_wall = time.perf_counter()
+        while not self._stop.is_set():
+            self.tick()
+            next_wall += FRAME_S
+            delay = next_wall - time.perf_counter()
+            if delay > 0:
+                self._stop.wait(delay)
+            else:
+                next_wall = time.perf_counter()
+
+    # -- state -------------------------------------------------------------------------
+    def _set_classifier(self, classifier: Classifier | None, name: str | None) -> None:
+        self.classifier = classifier
+        self.model_name = name if classifier is not None else None
+        self.classes = tuple(getattr(classifier, "classes", CLASS_SLUGS))
+        self.mapper = Mapper(self.config.mapping, self.classes)
+        self._no_touch = np.zeros(len(self.classes))
+        if NO_TOUCH in self.classes:
+            self._no_touch[self.classes.index(NO_TOUCH)] = 1.0
+
+    def _reset_state(self) -> None:
+        t = self.scene.time
+        self.source.reset()
+        self.ik.reset(self.scene.data.qpos)
+        self.actuators.hold(self.scene.data, self.ik.q)
+        if self.classifier is not None:
+            self.classifier.reset()
+        self.mapper.reset()
+        self.safety.reset(t)
+        self.seq = 0
+        self.commands_raw = np.zeros((2, N_COMMANDS))
+        self.commands = np.zeros((2, N_COMMANDS))
+        self.probs: np.ndarray | None = None
+        self.frames = np.zeros((2, 301), np.float32)
+        self.frame_ok = False
+        self.ft = np.zeros((2, 3))
+        self._ik_result = None
+        self._contact = np.zeros(2, dtype=bool)
+        self._onset: list[float | None] = [None, None]
+        self._last_latency: dict[str, float | None] = dict.fromkeys(SIDES)
+        self._rtf_mark = (time.perf_counter(), t)
+        self.rtf = 0.0
+        self._snapshot = self._publish()
+
+    def _apply(self, intent: Intent, t: float) -> None:
+        if isinstance(intent, EStop):
+            self.safety.estop(t, intent.reason)
+        elif isinstance(intent, Release):
+            self.safety.release(t)
+        elif isinstance(intent, Teleop):
+            self.teleop = bool(intent.enabled)
+        elif isinstance(intent, ResetScene):
+            self.scene.reset()
+            self._reset_state()
+        elif isinstance(intent, SwapModel):
+            clf, name = intent.classifier, intent.name
+            if clf is None and intent.model_dir is not None:
+                from smi_console.classifier.stream import StreamingClassifier
+
+                clf = StreamingClassifier.load(intent.model_dir)
+                name = name or Path(intent.model_dir).name
+            self._set_classifier(clf, name)
+        elif isinstance(intent, Inject | StopInject | Poke):
+            if not self.source.handle(intent, t):
+                raise SmiError(f"the frame source cannot perform {type(intent).__name__}")
+
+    def _drain(self, t: float) -> None:
+        while True:
+            try:
+                intent = self._intents.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                self._apply(intent, t)
+            except SmiError as exc:  # a bad intent must not stop the loop
+                self.last_error = f"{type(intent).__name__}: {exc}"
+
+    # -- the tick ----------------------------------------------------------------------
+    def tick(self) -> Snapshot:
+        """One 100 Hz tick (see the module docstring); returns the new snapshot."""
+        timer = self.timer
+        self._drain(self.scene.time)
+        self.source.begin(self.scene.time)
+        with timer.stage("physics"):
+            self.scene.step(self.scene.config.steps_per_frame)
+        t = self.scene.time
+        self.seq += 1
+        with timer.stage("sensing"):
+            frames = self.safety.frame(self.source.read(t), t)
+            self.frame_ok = frames is not None
+            if frames is not None:
+                self.frames = frames
+                self._history.append(frames)
+        with timer.stage("inference"):
+            if frames is not None and self.classifier is not None:
+                self.probs = np.asarray(self.classifier.step(frames), dtype=np.float64)
+            elif frames is not None:
+                self.probs = None
+        with timer.stage("mapping"):
+            if frames is not None:
+                self.ft = np.stack([pseudo_force_vector(frames[k], s) for k, s in enumerate(SIDES)])
+                probs = self.probs if self.probs is not None else np.stack([self._no_touch] * 2)
+                self.mapper.push(probs, np.linalg.norm(self.ft, axis=1))
+            if self.seq % self.config.mapping.steps_per_command == 0:
+                self._command_tick(t)
+        with timer.stage("ik"):
+            if self.seq % self.config.ik_every == 0:
+                self._actuate()
+        self._latency(t)
+        with timer.stage("publish"):
+            self._snapshot = self._publish()
+        return self._snapshot
+
+    def _command_tick(self, t: float) -> None:
+        self.commands_raw = self.mapper.command()
+        probs, force = self.mapper.averaged()
+        gated = self.safety.gate(self.commands_raw, t, probs @ self._no_touch, force)
+        self.commands = gated if self.teleop else np.zeros_like(gated)
+
+    def _actuate(self) -> None:
+        dt = FRAME_S * self.config.ik_every
+        twists = twists_in_base(self.commands, self.sides)
+        self._ik_result = self.ik.step(twists, dt)
+        self.actuators.apply(self.scene.data, self._ik_result.q, self.commands, dt)
+
+    def _latency(self, t: float) -> None:
+        force = getattr(self.source, "contact_force", None)
+        total = force() if force is not None else np.linalg.norm(self.ft, axis=1)
+        for k, side in enumerate(SIDES):
+            touching = bool(total[k] >= self.config.onset_force_n)
+            if touching and not self._contact[k]:
+                self._onset[k] = t
+            elif not touching:
+                self._onset[k] = None
+            self._contact[k] = touching
+            onset = self._onset[k]
+            if onset is not None and np.any(self.commands[k] != 0):
+                lat = (t - onset) * 1e3
+                self.latencies[side].append(lat)
+                self._last_latency[side] = lat
+                self._onset[k] = None  # one sample per contact
+
+    def _publish(self) -> Snapshot:
+        wall = time.perf_counter()
+        w0, t0 = self._rtf_mark
+        if wall - w0 >= 1.0:
+            self.rtf = (self.scene.time - t0) / (wall - w0)
+            self._rtf_mark = (wall, self.scene.time)
+        data = self.scene.data
+        base = self.actuators.base_pose(data)
+        res = self._ik_result
+        probs_avg, _ = self.mapper.averaged()
+        return Snapshot(
+            seq=self.seq,
+            t=self.scene.time,
+            frames=frozen(self.frames),
+            frame_ok=self.frame_ok,
+            probs=frozen(self.probs),
+            probs_avg=frozen(probs_avg),
+            classes=self.classes,
+            ft=frozen(self.ft),
+            commands_raw=frozen(self.commands_raw),
+            commands=frozen(self.commands),
+            teleop=self.teleop,
+            safety=self.safety.state(),
+            ik_ok=True if res is None else res.ok,
+            ik_message="" if res is None else res.message,
+            ik_failures=self.ik.failures,
+            arm_q=frozen(self.ik.q),
+            gripper=frozen(self.actuators.gripper_target),
+            wheel=frozen(self.actuators.wheel_target),
+            ee={s: self.actuators.site_pose(data, f"{s}_ee") for s in self.sides},
+            targets={s: _compose(base, self.ik.target(s)) for s in self.sides},
+            base=base,
+            timings_ms={k: v * 1e3 for k, v in self.timer.last.items()},
+            rtf=self.rtf,
+            latency_ms=dict(self._last_latency),
+            source=self.source.status(),
+            model=self.model_name,
+            last_error=self.last_error,
+        )
+
+
+def _compose(base: tuple[np.ndarray, np.ndarray], local) -> tuple[np.ndarray, np.ndarray]:
+    """World pose of a base-frame ``mink.SE3``."""
+    pos, quat = base
+    rot = np.empty(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    q = np.empty(4)
+    wxyz_xyz = local.wxyz_xyz
+    mujoco.mju_mulQuat(q, quat, wxyz_xyz[:4])
+    return frozen(pos + rot.reshape(3, 3) @ wxyz_xyz[4:]), frozen(q)

@@ -1,0 +1,195 @@
+"""The simulated patches as a frame source: two operator hands perform motions live.
+
+:func:`build_teleop_scene` builds the robot scene with one hand per patch (a right hand
+for the right patch, its mirror image for the left), and :class:`SimSource` plays
+injected motions with them, one 10 ms frame at a time, while the robot drives around: each
+frame the hand program (smi_console.sim.motions) is evaluated in the patch frame, mirrored
+for the left patch, placed at the *current* pose of the patch mount (the operator walks
+with the robot), and its pressing depth is closed on the measured pad force, as the
+dataset generator does. Between injections a hand is parked away from the robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from smi_console.errors import check_choice
+from smi_console.sim import names
+from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
+from smi_console.sim.motions import HandCommand, get_motion, mirror_command
+from smi_console.sim.operators import OPERATOR_NAMES, MotionParams, get_operator
+from smi_console.sim.scene import Scene, SceneConfig, build_spec
+from smi_console.skin.frame import SIDES, Side
+from smi_console.skin.layout import patch_layout
+
+from .commands import Inject, Poke, StopInject
+
+PARK = {"left": np.array([0.0, 1.5, 2.0]), "right": np.array([0.0, -1.5, 2.0])}
+FORCE_GAIN = 0.012  # depth rate per newton of force error (m / (N s)), as the generator
+MAX_DEPTH = 0.05  # the target never goes deeper than this below the surface (m)
+RELEASE = 0.85  # per-frame decay of the depth while a program holds no force
+POKE_S = 0.6  # length of a poke (s)
+
+
+def hand_name(side: Side) -> str:
+    """Name prefix of the hand that operates ``side``'s patch."""
+    return f"{side}_hand"
+
+
+def build_teleop_scene(
+    support: str = "elastomer", hand: HandProfile | None = None, seed: int = 0
+) -> Scene:
+    """The robot scene with one operator hand per patch (compiled)."""
+    config = SceneConfig(kind="robot", support=support, seed=seed)  # type: ignore[arg-type]
+    spec = build_spec(config)
+    for side in SIDES:
+        attach_hand(spec, hand or HandProfile(), mirror=side == "left", name=hand_name(side))
+    return Scene(config, spec)
+
+
+def _quat(rotvec: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(rotvec))
+    q = np.array([1.0, 0.0, 0.0, 0.0])
+    if angle > 1e-12:
+        mujoco.mju_axisAngle2Quat(q, rotvec / angle, angle)
+    return q
+
+
+@dataclass
+class _Play:
+    """One motion being played on one patch."""
+
+    motion: str
+    params: MotionParams
+    start: float  # loop time at which it started (s)
+    end: float  # loop time at which the hand is released (inf: hold)
+    depth: float = 0.0
+
+
+class SimSource:
+    """Frame source over a scene built by :func:`build_teleop_scene`.
+
+    Args:
+        scene: the scene (the live loop steps it; this source only moves the hands).
+        seed: seed of the per-injection variation of the operator.
+    """
+
+    def __init__(self, scene: Scene, seed: int = 0) -> None:
+        self.scene = scene
+        self.sides: tuple[Side, ...] = scene.sides
+        self.hands = {s: Hand(scene.model, hand_name(s)) for s in self.sides}
+        self._mount = {
+            s: mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, names.patch_mount(s))
+            for s in self.sides
+        }
+        self._rng = np.random.default_rng(seed)
+        self._play: dict[str, _Play | None] = dict.fromkeys(self.sides)
+        self._touch = np.zeros(2)
+
+    # -- injection ---------------------------------------------------------------------
+    def handle(self, intent: Any, t: float) -> bool:
+        """Start (Inject, Poke) or end (StopInject) motions; other intents are not ours."""
+        if isinstance(intent, StopInject):
+            for side in self.sides:
+                self._release(side)
+            return True
+        if isinstance(intent, Inject):
+            get_motion(intent.motion)
+            name = OPERATOR_NAMES[0] if intent.operator == "default" else intent.operator
+            params = get_operator(name).draw(self._rng)
+            params = replace(params, force=params.force * float(intent.force))
+            end = float("inf") if intent.hold else t + float(intent.duration_s)
+            for side in intent.sides:
+                check_choice("patch side", side, self.sides)
+                self._start(side, _Play(intent.motion, params, t, end))
+            return True
+        if isinstance(intent, Poke):
+            check_choice("patch side", intent.side, self.sides)
+            centre = patch_layout("right").centres[int(intent.cell)]  # canonical frame
+            params = MotionParams(force=6.0, offset=(float(centre[0]), float(centre[1]) - 0.01))
+            self._start(intent.side, _Play("push", params, t, t + POKE_S))
+            return True
+        return False
+
+    def _start(self, side: str, play: _Play) -> None:
+        self._play[side] = play
+        cmd = get_motion(play.motion).program(0.0, play.params)
+        pos, quat, cmd = self._world(side, cmd)
+        lift = self._mount_pose(side)[1] @ np.array([0.0, 0.0, 0.01])
+        self.hands[side].place(self.scene.data, pos + lift, quat, cmd.posture)
+
+    def _release(self, side: str) -> None:
+        self._play[side] = None
+        park = np.array([1.0, 0.0, 0.0, 0.0])
+        self.hands[side].place(self.scene.data, PARK[side], park, Posture.flat())
+
+    def reset(self) -> None:
+        """Park both hands."""
+        for side in self.sides:
+            self._release(side)
+
+    # -- per tick ----------------------------------------------------------------------
+    def _mount_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        b = self._mount[side]
+        d = self.scene.data
+        return d.xpos[b].copy(), d.xmat[b].reshape(3, 3).copy()
+
+    def _world(self, side: str, cmd: HandCommand) -> tuple[np.ndarray, np.ndarray, HandCommand]:
+        if side == "left":
+            cmd = mirror_command(cmd)
+        pos, rot = self._mount_pose(side)
+        q_mount, q = np.empty(4), np.empty(4)
+        mujoco.mju_mat2Quat(q_mount, rot.reshape(-1))
+        mujoco.mju_mulQuat(q, q_mount, _quat(cmd.rotvec))
+        return pos + rot @ cmd.pos, q, cmd
+
+    def begin(self, t: float) -> None:
+        """Move each hand for the frame starting at loop time ``t``."""
+        data = self.scene.data
+        for k, side in enumerate(SIDES):
+            if side not in self.sides:
+                continue
+            force = float(np.sum(self.scene.readout(side).pad_forces(data)))
+            self._touch[k] = force
+            play = self._play[side]
+            if play is None:
+                continue
+            if t >= play.end:
+                self._release(side)
+                continue
+            cmd = get_motion(play.motion).program(t - play.start, play.params)
+            if cmd.force is not None:
+                err = cmd.force - force
+                play.depth = float(np.clip(play.depth + FORCE_GAIN * err * 0.01, -0.01, MAX_DEPTH))
+            else:
+                play.depth *= RELEASE
+            shifted = cmd.pos - np.array([0.0, 0.0, play.depth])
+            pos, quat, local = self._world(side, cmd._replace(pos=shifted))
+            self.hands[side].set_target(data, pos, quat)
+            self.hands[side].set_posture(data, local.posture)
+
+    def read(self, t: float) -> np.ndarray:
+        """The ``(2, 301)`` frame of both patches for the tick that just ended."""
+        data = self.scene.data
+        out = np.zeros((2, 301), np.float32)
+        for k, side in enumerate(SIDES):
+            if side in self.sides:
+                out[k] = self.scene.readout(side).frame(data)
+        return out
+
+    def contact_force(self) -> np.ndarray:
+        """``(2,)`` true total pad force per patch at the start of the last tick (N)."""
+        return self._touch.copy()
+
+    def status(self) -> dict[str, Any] | None:
+        """What each hand is doing (``None`` when both are parked)."""
+        active = {
+            s: {"motion": p.motion, "since": p.start, "until": p.end}
+            for s, p in self._play.items()
+            if p is not None
+        }
+        return active or None

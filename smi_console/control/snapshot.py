@@ -1,0 +1,88 @@
+"""The immutable view of one live-loop tick, published for the console and the CLI.
+
+A new :class:`Snapshot` replaces the previous one at every 100 Hz tick (one attribute
+assignment, atomic for readers on other threads). Arrays in it are read-only copies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .safety import SafetyState
+
+Pose = tuple[np.ndarray, np.ndarray]  # position (3,), quaternion wxyz (4,)
+
+
+def frozen(a: np.ndarray | None) -> np.ndarray | None:
+    """A read-only copy of ``a``."""
+    if a is None:
+        return None
+    out = np.array(a, copy=True)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """One tick of the live loop.
+
+    Attributes:
+        seq: tick number since the loop was built (100 Hz ticks).
+        t: simulated time (s).
+        frames: ``(2, 301)`` skin frame of the tick (zeros if none or malformed).
+        frame_ok: whether a well-formed frame arrived this tick.
+        probs: ``(2, n_classes)`` classifier output of the tick, ``None`` without one.
+        probs_avg: ``(2, n_classes)`` the mapping's window average.
+        classes: class order of ``probs``.
+        ft: ``(2, 3)`` pseudo-force per patch (N, patch frame).
+        commands_raw: ``(2, 8)`` mapped commands before safety (command frames).
+        commands: ``(2, 8)`` commands applied (after safety and the teleop switch).
+        teleop: whether teleoperation is enabled.
+        safety: the safety layer's state.
+        ik_ok: whether the last IK step was solved and applied.
+        ik_message: why not, if it was not.
+        ik_failures: IK steps not applied since the start.
+        arm_q: ``(2, 6)`` joint position targets (left, right).
+        gripper: ``(2,)`` gripper position targets (m).
+        wheel: ``(2,)`` wheel speed commands (rad/s).
+        ee: side -> world pose of the end effector now.
+        targets: side -> world pose of the IK target.
+        base: world pose of the base.
+        timings_ms: per stage, the last duration (ms).
+        rtf: real-time factor over the last second (simulated / wall time).
+        latency_ms: per side, the last contact-to-first-command latency (ms), if any.
+        source: what the frame source is doing (``None`` when idle).
+        model: name of the active classifier, ``None`` when off.
+        last_error: the last intent that failed, as text.
+    """
+
+    seq: int
+    t: float
+    frames: np.ndarray
+    frame_ok: bool
+    probs: np.ndarray | None
+    probs_avg: np.ndarray
+    classes: tuple[str, ...]
+    ft: np.ndarray
+    commands_raw: np.ndarray
+    commands: np.ndarray
+    teleop: bool
+    safety: SafetyState
+    ik_ok: bool
+    ik_message: str
+    ik_failures: int
+    arm_q: np.ndarray
+    gripper: np.ndarray
+    wheel: np.ndarray
+    ee: dict[str, Pose]
+    targets: dict[str, Pose]
+    base: Pose
+    timings_ms: dict[str, float] = field(default_factory=dict)
+    rtf: float = 0.0
+    latency_ms: dict[str, float | None] = field(default_factory=dict)
+    source: dict[str, Any] | None = None
+    model: str | None = None
+    last_error: str = ""
