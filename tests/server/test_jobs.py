@@ -1,0 +1,87 @@
+"""Retraining in its own process: progress, 409 while running, cancel, registered results."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from smi_console.server import (
+    ConsoleState,
+    IdleLoop,
+    ModelRegistry,
+    ServerConfig,
+    TrainingJobs,
+    create_app,
+)
+from tests.server.conftest import fill_store
+
+CLASSES = ("push", "pull", "no-touch")
+
+
+@pytest.fixture
+def training(tmp_path: Path):
+    loop = IdleLoop()
+    loop.start()
+    registry = ModelRegistry(tmp_path / "models")
+    state = ConsoleState(
+        ServerConfig(port=0, viser=False),
+        loop,
+        dataset=fill_store(tmp_path / "data", CLASSES, per_class=5),
+        registry=registry,
+    )
+    state.jobs = TrainingJobs(
+        registry, on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
+    )
+    yield state, TestClient(create_app(state))
+    state.jobs.close()
+    loop.stop()
+    state.dataset.close()
+
+
+def _wait(client: TestClient, states: set[str], timeout: float = 120.0) -> dict:
+    t0 = time.monotonic()
+    while True:
+        s = client.get("/api/train").json()
+        if s["state"] in states:
+            return s
+        assert time.monotonic() - t0 < timeout, s
+        time.sleep(0.2)
+
+
+def test_retrain_reports_epochs_registers_a_version_and_it_can_be_activated(training) -> None:
+    state, client = training
+    r = client.post("/api/train", json={"epochs": 4, "fine_tune": False, "hidden": 16})
+    assert r.status_code == 200, r.text
+    assert r.json()["state"] == "running"
+    again = client.post("/api/train", json={"epochs": 1})
+    assert again.status_code == 409 and "already running" in again.json()["detail"]
+    done = _wait(client, {"done", "failed", "cancelled"})
+    assert done["state"] == "done", done.get("error")
+    assert [h["epoch"] for h in done["history"]] == [1, 2, 3, 4]
+    assert all(h["loss"] > 0 for h in done["history"])
+    m = done["metrics"]
+    assert 0.0 <= m["acc"] <= 1.0 and len(m["per_class"]) == 17
+    assert len(m["confusion"]) == 17 and sum(map(sum, m["confusion"])) > 0
+    models = client.get("/api/models").json()
+    assert models["active"] is None and models["items"][0]["version"] == done["version"]
+    assert models["items"][0]["data_hash"] == state.dataset.data_hash()
+    assert (Path(models["items"][0]["path"]) / "model.json").is_file()
+    assert client.post(f"/api/models/{done['version']}/activate").status_code == 200
+    assert state.revs.job > 0
+
+
+def test_a_cancelled_retrain_leaves_no_version(training) -> None:
+    state, client = training
+    client.post("/api/train", json={"epochs": 200, "fine_tune": False, "hidden": 16})
+    t0 = time.monotonic()
+    while not client.get("/api/train").json()["history"]:
+        assert time.monotonic() - t0 < 60
+        time.sleep(0.2)
+    assert client.post("/api/train/cancel").status_code == 200
+    s = _wait(client, {"done", "failed", "cancelled"}, timeout=30)
+    assert s["state"] == "cancelled"
+    assert client.get("/api/models").json()["items"] == []
+    assert client.post("/api/train/cancel").status_code == 400

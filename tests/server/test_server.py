@@ -1,0 +1,91 @@
+"""A real uvicorn server on a free loopback port: serves, streams, stops and frees its port."""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+import time
+from pathlib import Path
+
+import httpx
+from websockets.sync.client import connect
+
+from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConfig
+from smi_console.server.console import Console
+from smi_console.server.dataset import Dataset
+
+
+def _port_free(port: int) -> bool:
+    """Nothing listens on ``port`` and a new server could bind it (as servers do, REUSEADDR)."""
+    with socket.socket() as c:
+        if c.connect_ex(("127.0.0.1", port)) == 0:
+            return False
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
+def test_real_server_serves_streams_and_stops_cleanly(tmp_path: Path) -> None:
+    threads_before = {t.name for t in threading.enumerate()}
+    state = ConsoleState(
+        ServerConfig(port=0, viser=False),
+        IdleLoop(),
+        dataset=Dataset(tmp_path / "data"),
+        registry=ModelRegistry(tmp_path / "models"),
+    )
+    console = Console(state)
+    url = console.start()
+    port = console.port
+    try:
+        assert url == f"http://127.0.0.1:{port}/"
+        r = httpx.get(url + "api/status", timeout=5)
+        assert r.status_code == 200 and r.json()["safety"]["estop"] is False
+        page = httpx.get(url, follow_redirects=True, timeout=5)
+        assert page.status_code == 200 and "SMI Console" in page.text
+        assert httpx.get(url + "web/js/app.js", timeout=5).status_code == 200
+        assert httpx.get(url + "openapi.json", timeout=5).json()["info"]["title"] == "SMI Console"
+        httpx.post(url + "api/estop", timeout=5)
+        with connect(f"ws://127.0.0.1:{port}/api/stream") as ws:
+            t0 = time.monotonic()
+            while True:
+                msg = json.loads(ws.recv(timeout=5))
+                if msg["safety"]["estop"]:
+                    break
+                assert time.monotonic() - t0 < 5
+    finally:
+        console.stop()
+    assert _port_free(port)
+    time.sleep(0.2)
+    left = {t.name for t in threading.enumerate() if t.is_alive()} - threads_before
+    assert not {n for n in left if n.startswith("smi-")}, left
+
+
+def test_console_with_viser_serves_the_3d_view_and_stops(tmp_path: Path) -> None:
+    import mujoco
+
+    from smi_console.server.viser_scene import SceneView
+    from smi_console.sim.scene import Scene, SceneConfig
+
+    model = Scene(SceneConfig(kind="robot")).model
+    loop = IdleLoop()
+    state = ConsoleState(ServerConfig(port=0), loop)
+    view = SceneView(model, loop)
+    console = Console(state, scene_view=view)
+    console.start()
+    vport = view.port
+    try:
+        assert state.viser_url == f"http://127.0.0.1:{vport}/"
+        assert httpx.get(state.viser_url, timeout=5).status_code == 200
+        status = httpx.get(console.url + "api/status", timeout=5).json()
+        assert status["viser_url"] == state.viser_url
+        assert set(view._heat) == {"left", "right"}
+        assert len(view._bodies) == model.nbody - 1
+        assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso") > 0
+    finally:
+        console.stop()
+    assert _port_free(vport) and _port_free(console.port)
