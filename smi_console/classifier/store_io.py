@@ -1,0 +1,105 @@
+"""Glue between the dataset store and the classifier: split arrays in, reports out."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from smi_console.classifier.evaluate import Metrics
+from smi_console.classifier.plots import confusion_png
+from smi_console.data.split import stratified_split
+from smi_console.data.store import Store
+from smi_console.errors import TrainingError
+
+
+@dataclass(frozen=True)
+class SplitArrays:
+    """A store's trajectories as arrays, training ones first, then validation ones.
+
+    Attributes:
+        x: ``(N, T, 301)`` frames.
+        y: ``(N,)`` label indices into ``classes``.
+        ids: store id of each row.
+        val_idx: rows that are validation trajectories.
+        onsets: ``meta.onset_step`` of each row (``None`` if unknown).
+        classes: the label order of ``y``.
+        data_hash: the store's content hash of these ids.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    ids: list[int]
+    val_idx: np.ndarray
+    onsets: list[int | None]
+    classes: tuple[str, ...]
+    data_hash: str
+
+
+def load_split(
+    store: Store,
+    classes: Sequence[str],
+    *,
+    seed: int = 0,
+    val_fraction: float = 0.2,
+    part: str = "all",
+) -> SplitArrays:
+    """Read the store's trajectories of ``classes`` with the stratified seeded split.
+
+    Args:
+        store: an open store.
+        classes: the class slugs to train on (their order is the output order).
+        seed: the split's seed.
+        val_fraction: share of each class held out.
+        part: ``all`` (train then val rows), or only ``val`` / ``train``.
+    """
+    classes = tuple(classes)
+    records = [r for r in store.records() if r.label in classes]
+    if not records:
+        raise TrainingError(
+            f"the store {store.path} has no trajectories "
+            f"of the classes {', '.join(classes)}: generate or record some first"
+        )
+    split = stratified_split(records, val_fraction=val_fraction, seed=seed)
+    ids = {"all": split.train + split.val, "val": split.val, "train": split.train}[part]
+    if not ids:
+        raise TrainingError(f"the {part} split is empty ({len(records)} trajectories in all)")
+    arrays = store.arrays(ids, classes=classes)
+    n_val = len(split.val) if part == "all" else (len(ids) if part == "val" else 0)
+    val_idx = np.arange(len(ids) - n_val, len(ids), dtype=np.int64)
+    return SplitArrays(
+        x=arrays.X,
+        y=arrays.y,
+        ids=[r.id for r in arrays.records],
+        val_idx=val_idx,
+        onsets=[r.meta.onset_step for r in arrays.records],
+        classes=classes,
+        data_hash=store.data_hash(ids),
+    )
+
+
+def write_evaluation(out_dir: str | Path, metrics: Metrics) -> dict[str, Path]:
+    """Write ``metrics.json``, ``confusion.json`` and ``confusion.png`` into ``out_dir``."""
+    from smi_console.classifier.checkpoint import write_json
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {
+        "metrics": out / "metrics.json",
+        "confusion_json": out / "confusion.json",
+        "confusion_png": out / "confusion.png",
+    }
+    write_json(paths["metrics"], metrics.summary())
+    write_json(
+        paths["confusion_json"],
+        {
+            "classes": metrics.classes,
+            "rows": "true",
+            "columns": "predicted",
+            "counts": metrics.confusion,
+        },
+    )
+    confusion_png(metrics.confusion, metrics.classes, paths["confusion_png"])
+    return paths

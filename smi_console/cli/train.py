@@ -1,0 +1,126 @@
+"""``smi-console train``: train the contact-motion classifier on a dataset store."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+_MODALITIES = ("force", "proximity", "acceleration")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "train",
+        help="train the classifier on a store (AdaTerm, truncated BPTT, 80/20 split)",
+        description="Train the paper's LSTM classifier on the trajectories of a store and "
+        "write a model directory (weights, config, history, learning curve, metrics).",
+    )
+    p.add_argument("--data", required=True, help="dataset store directory")
+    p.add_argument("--out", required=True, help="model directory to write")
+    p.add_argument("--epochs", type=int, default=200, help="epochs (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="seed of split, weights, order")
+    p.add_argument(
+        "--exclude",
+        action="append",
+        default=[],
+        choices=_MODALITIES,
+        help="leave a modality out (repeatable)",
+    )
+    p.add_argument("--classes", default=None, help="comma-separated class slugs (default all 17)")
+    p.add_argument("--resume", action="store_true", help="continue the run saved in --out")
+    p.add_argument("--init", default=None, metavar="MODEL", help="warm start from a model dir")
+    p.add_argument(
+        "--precision",
+        choices=("auto", "fp32", "bf16"),
+        default="auto",
+        help="auto: bf16 autocast on CPUs with bf16 units, else fp32",
+    )
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--batch-size", type=int, default=128, help="trajectories per batch")
+    p.add_argument("--lr", type=float, default=5e-4, help="AdaTerm step size")
+    p.add_argument("--gamma", type=float, default=0.02, help="predictor weight (0 = off)")
+    p.add_argument("--val-fraction", type=float, default=0.2, help="validation share")
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from smi_console.classes import parse_classes
+    from smi_console.classifier.checkpoint import update_metrics
+    from smi_console.classifier.evaluate import evaluate_model
+    from smi_console.classifier.store_io import load_split, write_evaluation
+    from smi_console.classifier.train import TrainConfig
+    from smi_console.classifier.trainer import fit
+    from smi_console.data.store import Store
+    from smi_console.skin.frame import columns_for
+
+    classes = parse_classes(args.classes)
+    columns = columns_for(exclude=args.exclude)
+    config = TrainConfig(
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        gamma=args.gamma,
+        val_fraction=args.val_fraction,
+        seed=args.seed,
+        precision=args.precision,
+        device=args.device,
+        threads=args.threads,
+        progress=not (args.no_progress or args.json),
+    )
+    with Store.open(args.data, readonly=True) as store:
+        data = load_split(store, classes, seed=args.seed, val_fraction=args.val_fraction)
+    result = fit(
+        data.x,
+        data.y,
+        classes=classes,
+        columns=columns,
+        val_idx=data.val_idx,
+        config=config,
+        out_dir=args.out,
+        init=args.init,
+        resume=args.resume,
+        data_hash=data.data_hash,
+        callback=None if args.json else _print_epoch,
+    )
+    val = result.val_idx
+    metrics = None
+    if val.size:
+        from smi_console.classifier.trainer import load_sequences_for
+
+        seqs = load_sequences_for(result.info, data.x[val], data.y[val])
+        metrics = evaluate_model(result.model, seqs, classes, [data.onsets[i] for i in val])
+        write_evaluation(args.out, metrics)
+        update_metrics(args.out, {"validation": metrics.summary()})
+    summary = {
+        "model": str(Path(args.out)),
+        "epochs": len(result.history),
+        "precision": result.precision,
+        "device": result.device,
+        "seconds": round(result.seconds, 2),
+        "n_train": int(result.train_idx.size),
+        "n_val": int(val.size),
+        "modalities": list(result.info.modalities),
+        "data_hash": data.data_hash,
+        "validation": metrics.summary() if metrics else None,
+    }
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        v = summary["validation"]
+        acc = f"{v['acc']:.4f}" if v else "n/a (no validation trajectories)"
+        print(f"model written to {summary['model']}: validation ACC {acc}")
+    return 0
+
+
+def _print_epoch(report) -> None:  # one line per epoch beside the tqdm bar
+    from tqdm.auto import tqdm
+
+    tqdm.write(
+        f"epoch {report.epoch}/{report.epochs}  loss {report.loss:.4g}  "
+        f"train ACC {report.train_acc:.4f}  val ACC {report.val_acc:.4f}  "
+        f"({report.seconds:.1f} s + {report.eval_seconds:.1f} s eval)"
+    )

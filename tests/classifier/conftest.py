@@ -1,0 +1,43 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from smi_console.classifier.model import ModelConfig
+from smi_console.classifier.synthetic import SyntheticData, synthetic_dataset
+from smi_console.classifier.train import TrainConfig
+
+SMALL = ModelConfig(encoder=(24, 24), hidden=16, classifier=(16,), predictor=(16,))
+CLASSES4 = ("torque-left", "torque-right", "push", "no-touch")
+
+
+def quick_config(**kw) -> TrainConfig:
+    base = dict(epochs=2, batch_size=16, chunk=20, lr=3e-3, progress=False, precision="fp32")
+    return TrainConfig(**{**base, **kw})
+
+
+@pytest.fixture(scope="session")
+def tiny() -> SyntheticData:
+    """24 trajectories × 40 steps × 301 columns, 4 classes."""
+    return synthetic_dataset(24, 40, n_classes=4, seed=0, onset_range=(3, 10))
+
+
+@pytest.fixture(scope="session")
+def trained(tmp_path_factory, tiny):
+    """A small model directory trained for 3 epochs on ``tiny``."""
+    from smi_console.classifier.trainer import fit
+
+    out = tmp_path_factory.mktemp("model")
+    result = fit(
+        tiny.x,
+        tiny.y,
+        classes=CLASSES4,
+        config=quick_config(epochs=3),
+        model_config=SMALL,
+        out_dir=out,
+    )
+    return out, result
+
+
+def rand_frames(shape, seed=0) -> np.ndarray:
+    return np.random.default_rng(seed).random(shape).astype(np.float32)

@@ -1,0 +1,79 @@
+import json
+
+import pytest
+
+from smi_console.classifier.synthetic import synthetic_dataset
+from smi_console.cli import main
+from smi_console.data import Store, TrajectoryMeta
+
+CLASSES = ("torque-left", "grab-right", "push", "no-touch")
+
+
+@pytest.fixture(scope="module")
+def store_dir(tmp_path_factory):
+    d = synthetic_dataset(20, 30, n_classes=4, seed=5, onset_range=(3, 8))
+    path = tmp_path_factory.mktemp("store") / "data"
+    with Store.create(path, steps=30) as store:
+        store.append_many(
+            (
+                d.x[i],
+                TrajectoryMeta(
+                    label=CLASSES[int(d.y[i])],
+                    side="left" if i % 2 else "right",
+                    seed=i,
+                    onset_step=int(d.onsets[i]),
+                    prior_label=CLASSES[int(d.prior[i])],
+                ),
+            )
+            for i in range(20)
+        )
+    return path
+
+
+def test_train_then_evaluate_on_a_tiny_store(store_dir, tmp_path, capsys):
+    out = tmp_path / "model"
+    args = ["train", "--data", str(store_dir), "--out", str(out), "--epochs", "2"]
+    args += ["--classes", ",".join(CLASSES), "--precision", "fp32", "--json"]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["n_train"] == 16 and summary["n_val"] == 4 and summary["epochs"] == 2
+    assert 0.0 <= summary["validation"]["acc"] <= 1.0
+    for name in (
+        "model.json",
+        "model.safetensors",
+        "history.json",
+        "learning_curve.png",
+        "confusion.png",
+    ):
+        assert (out / name).is_file()
+    assert main(["evaluate", "--model", str(out), "--data", str(store_dir), "--json"]) == 0
+    metrics = json.loads(capsys.readouterr().out)
+    assert metrics["acc"] == pytest.approx(summary["validation"]["acc"])
+    assert metrics["n_trajectories"] == 4 and len(metrics["confusion"]) == 4
+    assert metrics["with_onset"] == 4
+    assert (out / "evaluation" / "confusion.json").is_file()
+
+
+def test_resume_and_exclusion_through_the_cli(store_dir, tmp_path, capsys):
+    out = tmp_path / "model"
+    base = ["train", "--data", str(store_dir), "--out", str(out), "--classes", ",".join(CLASSES)]
+    base += ["--exclude", "acceleration", "--precision", "fp32", "--json"]
+    assert main([*base, "--epochs", "1"]) == 0
+    assert main([*base, "--epochs", "2", "--resume"]) == 0
+    history = json.loads((out / "history.json").read_text())
+    assert [h["epoch"] for h in history] == [1, 2]
+    doc = json.loads((out / "model.json").read_text())
+    assert doc["modalities"] == ["force", "proximity"] and len(doc["columns"]) == 172
+
+
+def test_train_reports_unknown_classes_and_a_missing_store(store_dir, tmp_path, capsys):
+    code = main(
+        ["train", "--data", str(store_dir), "--out", str(tmp_path / "m"), "--classes", "wiggle"]
+    )
+    assert code == 2 and "wiggle" in capsys.readouterr().err
+    code = main(["train", "--data", str(tmp_path / "none"), "--out", str(tmp_path / "m")])
+    assert code == 2 and "no store" in capsys.readouterr().err
+    code = main(
+        ["train", "--data", str(store_dir), "--out", str(tmp_path / "m"), "--classes", "pull"]
+    )
+    assert code == 2 and "no trajectories" in capsys.readouterr().err
