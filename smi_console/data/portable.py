@@ -111,20 +111,20 @@ def import_dataset(
     """
     file = Path(file)
     with _open_zip(file) as zf:
-        meta = _read_metadata(zf, file)
-        entries = meta["trajectories"]
+        entries = _read_metadata(zf, file)["trajectories"]
+        records = [_record(e, file, i, mark_imported) for i, e in enumerate(entries)]
+        _check_index_arrays(zf, file, entries)
         with store._write("importing") as conn:
             keep_ids = conn.execute("SELECT COUNT(*) FROM trajectories").fetchone()[0] == 0
             new_ids = []
-            for i, (entry, raw) in enumerate(
-                zip(entries, _signals(zf, file, entries), strict=True)
-            ):
-                if entry["deleted"] and not include_deleted:
+            for i, (rec, raw) in enumerate(zip(records, _signals(zf, file, entries), strict=True)):
+                if rec.deleted and not include_deleted:
                     continue
-                rec = _record(entry, file, i, mark_imported)
                 arr, values, tags = validate_trajectory(i, raw, rec.meta, store.steps)
                 if signal_hash(arr) != rec.signal_sha256:
-                    raise CorruptFileError(f"{file}: trajectory {i} does not match its SHA-256")
+                    raise CorruptFileError(
+                        f"{file}: trajectory {rec.id} does not match its SHA-256"
+                    )
                 tid = rec.id if keep_ids else None
                 new_ids.append(
                     insert(conn, store.codec, arr, values, tags, tid=tid, deleted=rec.deleted)
@@ -223,6 +223,25 @@ def _read_metadata(zf: zipfile.ZipFile, file: Path) -> dict[str, Any]:
             f"{file}: metadata.json lacks trajectories/store or has another frame width"
         )
     return meta
+
+
+def _check_index_arrays(zf: zipfile.ZipFile, file: Path, entries: list[Any]) -> None:
+    """``steps``, ``labels`` and ``ids`` must agree with metadata.json (and pass their CRC)."""
+    try:
+        want = {
+            "steps.npy": [e["steps"] for e in entries],
+            "labels.npy": [e["label"] for e in entries],
+            "ids.npy": [e["id"] for e in entries],
+        }
+        for name, values in want.items():
+            with zf.open(name) as fp:
+                got = np.lib.format.read_array(fp, allow_pickle=False).tolist()
+            if got != values:
+                raise CorruptFileError(f"{file}: {name} disagrees with metadata.json")
+    except (KeyError, TypeError) as exc:
+        raise CorruptFileError(f"{file}: index arrays are missing or incomplete ({exc})") from None
+    except _READ_ERRORS as exc:
+        raise CorruptFileError(f"{file}: index arrays are damaged ({exc})") from None
 
 
 def _record(entry: Any, file: Path, index: int, mark_imported: bool) -> TrajectoryRecord:
