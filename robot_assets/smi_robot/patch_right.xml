@@ -13,176 +13,176 @@
     <site name="right_patch" pos="0 0 0" size="0.004" rgba="1 0.5 0 1" group="4"/>
     <geom name="right_plate" type="box" size="0.0995 0.0674615 0.001" pos="0 0 -0.0025" class="skin_plate"/>
     <site name="right_cell00" pos="-0.072 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell00_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.072 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell00_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0776292 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell00_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0663708 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell00_f1" type="sphere" size="0.006" pos="-0.072 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell00_f2" type="sphere" size="0.006" pos="-0.0776292 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell00_f3" type="sphere" size="0.006" pos="-0.0663708 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell01" pos="-0.048 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell01_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.048 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell01_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0536292 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell01_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0423708 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell01_f1" type="sphere" size="0.006" pos="-0.048 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell01_f2" type="sphere" size="0.006" pos="-0.0536292 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell01_f3" type="sphere" size="0.006" pos="-0.0423708 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell02" pos="-0.024 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell02_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.024 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell02_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0296292 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell02_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0183708 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell02_f1" type="sphere" size="0.006" pos="-0.024 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell02_f2" type="sphere" size="0.006" pos="-0.0296292 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell02_f3" type="sphere" size="0.006" pos="-0.0183708 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell03" pos="0 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell03_f1" type="box" size="0.0035 0.0035 0.00075" pos="3.9801e-19 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell03_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.00562917 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell03_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.00562917 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell03_f1" type="sphere" size="0.006" pos="3.9801e-19 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell03_f2" type="sphere" size="0.006" pos="-0.00562917 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell03_f3" type="sphere" size="0.006" pos="0.00562917 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell04" pos="0.024 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell04_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.024 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell04_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0183708 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell04_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0296292 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell04_f1" type="sphere" size="0.006" pos="0.024 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell04_f2" type="sphere" size="0.006" pos="0.0183708 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell04_f3" type="sphere" size="0.006" pos="0.0296292 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell05" pos="0.048 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell05_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.048 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell05_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0423708 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell05_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0536292 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell05_f1" type="sphere" size="0.006" pos="0.048 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell05_f2" type="sphere" size="0.006" pos="0.0423708 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell05_f3" type="sphere" size="0.006" pos="0.0536292 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell06" pos="0.072 0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell06_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.072 0.0584615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell06_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0663708 0.0487115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell06_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0776292 0.0487115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell06_f1" type="sphere" size="0.006" pos="0.072 0.0584615 -0.006" class="skin_pad"/>
+    <geom name="right_cell06_f2" type="sphere" size="0.006" pos="0.0663708 0.0487115 -0.006" class="skin_pad"/>
+    <geom name="right_cell06_f3" type="sphere" size="0.006" pos="0.0776292 0.0487115 -0.006" class="skin_pad"/>
     <site name="right_cell07" pos="-0.084 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell07_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.084 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell07_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0896292 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell07_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0783708 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell07_f1" type="sphere" size="0.006" pos="-0.084 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell07_f2" type="sphere" size="0.006" pos="-0.0896292 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell07_f3" type="sphere" size="0.006" pos="-0.0783708 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell08" pos="-0.06 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell08_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.06 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell08_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0656292 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell08_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0543708 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell08_f1" type="sphere" size="0.006" pos="-0.06 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell08_f2" type="sphere" size="0.006" pos="-0.0656292 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell08_f3" type="sphere" size="0.006" pos="-0.0543708 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell09" pos="-0.036 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell09_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.036 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell09_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0416292 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell09_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0303708 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell09_f1" type="sphere" size="0.006" pos="-0.036 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell09_f2" type="sphere" size="0.006" pos="-0.0416292 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell09_f3" type="sphere" size="0.006" pos="-0.0303708 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell10" pos="-0.012 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell10_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.012 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell10_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0176292 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell10_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.00637083 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell10_f1" type="sphere" size="0.006" pos="-0.012 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell10_f2" type="sphere" size="0.006" pos="-0.0176292 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell10_f3" type="sphere" size="0.006" pos="-0.00637083 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell11" pos="0.012 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell11_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.012 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell11_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.00637083 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell11_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0176292 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell11_f1" type="sphere" size="0.006" pos="0.012 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell11_f2" type="sphere" size="0.006" pos="0.00637083 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell11_f3" type="sphere" size="0.006" pos="0.0176292 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell12" pos="0.036 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell12_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.036 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell12_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0303708 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell12_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0416292 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell12_f1" type="sphere" size="0.006" pos="0.036 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell12_f2" type="sphere" size="0.006" pos="0.0303708 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell12_f3" type="sphere" size="0.006" pos="0.0416292 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell13" pos="0.06 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell13_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.06 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell13_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0543708 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell13_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0656292 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell13_f1" type="sphere" size="0.006" pos="0.06 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell13_f2" type="sphere" size="0.006" pos="0.0543708 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell13_f3" type="sphere" size="0.006" pos="0.0656292 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell14" pos="0.084 0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell14_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.084 0.0376769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell14_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0783708 0.0279269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell14_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0896292 0.0279269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell14_f1" type="sphere" size="0.006" pos="0.084 0.0376769 -0.006" class="skin_pad"/>
+    <geom name="right_cell14_f2" type="sphere" size="0.006" pos="0.0783708 0.0279269 -0.006" class="skin_pad"/>
+    <geom name="right_cell14_f3" type="sphere" size="0.006" pos="0.0896292 0.0279269 -0.006" class="skin_pad"/>
     <site name="right_cell15" pos="-0.072 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell15_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.072 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell15_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0776292 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell15_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0663708 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell15_f1" type="sphere" size="0.006" pos="-0.072 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell15_f2" type="sphere" size="0.006" pos="-0.0776292 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell15_f3" type="sphere" size="0.006" pos="-0.0663708 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell16" pos="-0.048 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell16_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.048 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell16_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0536292 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell16_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0423708 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell16_f1" type="sphere" size="0.006" pos="-0.048 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell16_f2" type="sphere" size="0.006" pos="-0.0536292 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell16_f3" type="sphere" size="0.006" pos="-0.0423708 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell17" pos="-0.024 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell17_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.024 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell17_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0296292 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell17_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0183708 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell17_f1" type="sphere" size="0.006" pos="-0.024 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell17_f2" type="sphere" size="0.006" pos="-0.0296292 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell17_f3" type="sphere" size="0.006" pos="-0.0183708 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell18" pos="0 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell18_f1" type="box" size="0.0035 0.0035 0.00075" pos="3.9801e-19 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell18_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.00562917 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell18_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.00562917 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell18_f1" type="sphere" size="0.006" pos="3.9801e-19 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell18_f2" type="sphere" size="0.006" pos="-0.00562917 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell18_f3" type="sphere" size="0.006" pos="0.00562917 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell19" pos="0.024 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell19_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.024 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell19_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0183708 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell19_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0296292 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell19_f1" type="sphere" size="0.006" pos="0.024 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell19_f2" type="sphere" size="0.006" pos="0.0183708 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell19_f3" type="sphere" size="0.006" pos="0.0296292 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell20" pos="0.048 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell20_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.048 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell20_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0423708 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell20_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0536292 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell20_f1" type="sphere" size="0.006" pos="0.048 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell20_f2" type="sphere" size="0.006" pos="0.0423708 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell20_f3" type="sphere" size="0.006" pos="0.0536292 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell21" pos="0.072 0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell21_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.072 0.0168923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell21_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0663708 0.0071423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell21_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0776292 0.0071423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell21_f1" type="sphere" size="0.006" pos="0.072 0.0168923 -0.006" class="skin_pad"/>
+    <geom name="right_cell21_f2" type="sphere" size="0.006" pos="0.0663708 0.0071423 -0.006" class="skin_pad"/>
+    <geom name="right_cell21_f3" type="sphere" size="0.006" pos="0.0776292 0.0071423 -0.006" class="skin_pad"/>
     <site name="right_cell22" pos="-0.084 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell22_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.084 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell22_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0896292 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell22_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0783708 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell22_f1" type="sphere" size="0.006" pos="-0.084 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell22_f2" type="sphere" size="0.006" pos="-0.0896292 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell22_f3" type="sphere" size="0.006" pos="-0.0783708 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell23" pos="-0.06 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell23_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.06 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell23_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0656292 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell23_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0543708 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell23_f1" type="sphere" size="0.006" pos="-0.06 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell23_f2" type="sphere" size="0.006" pos="-0.0656292 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell23_f3" type="sphere" size="0.006" pos="-0.0543708 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell24" pos="-0.036 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell24_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.036 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell24_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0416292 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell24_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0303708 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell24_f1" type="sphere" size="0.006" pos="-0.036 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell24_f2" type="sphere" size="0.006" pos="-0.0416292 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell24_f3" type="sphere" size="0.006" pos="-0.0303708 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell25" pos="-0.012 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell25_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.012 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell25_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0176292 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell25_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.00637083 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell25_f1" type="sphere" size="0.006" pos="-0.012 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell25_f2" type="sphere" size="0.006" pos="-0.0176292 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell25_f3" type="sphere" size="0.006" pos="-0.00637083 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell26" pos="0.012 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell26_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.012 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell26_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.00637083 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell26_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0176292 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell26_f1" type="sphere" size="0.006" pos="0.012 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell26_f2" type="sphere" size="0.006" pos="0.00637083 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell26_f3" type="sphere" size="0.006" pos="0.0176292 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell27" pos="0.036 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell27_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.036 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell27_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0303708 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell27_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0416292 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell27_f1" type="sphere" size="0.006" pos="0.036 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell27_f2" type="sphere" size="0.006" pos="0.0303708 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell27_f3" type="sphere" size="0.006" pos="0.0416292 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell28" pos="0.06 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell28_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.06 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell28_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0543708 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell28_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0656292 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell28_f1" type="sphere" size="0.006" pos="0.06 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell28_f2" type="sphere" size="0.006" pos="0.0543708 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell28_f3" type="sphere" size="0.006" pos="0.0656292 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell29" pos="0.084 -0.0103923 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell29_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.084 -0.0038923 -0.00075" class="skin_pad"/>
-    <geom name="right_cell29_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0783708 -0.0136423 -0.00075" class="skin_pad"/>
-    <geom name="right_cell29_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0896292 -0.0136423 -0.00075" class="skin_pad"/>
+    <geom name="right_cell29_f1" type="sphere" size="0.006" pos="0.084 -0.0038923 -0.006" class="skin_pad"/>
+    <geom name="right_cell29_f2" type="sphere" size="0.006" pos="0.0783708 -0.0136423 -0.006" class="skin_pad"/>
+    <geom name="right_cell29_f3" type="sphere" size="0.006" pos="0.0896292 -0.0136423 -0.006" class="skin_pad"/>
     <site name="right_cell30" pos="-0.072 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell30_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.072 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell30_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0776292 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell30_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0663708 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell30_f1" type="sphere" size="0.006" pos="-0.072 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell30_f2" type="sphere" size="0.006" pos="-0.0776292 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell30_f3" type="sphere" size="0.006" pos="-0.0663708 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell31" pos="-0.048 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell31_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.048 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell31_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0536292 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell31_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0423708 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell31_f1" type="sphere" size="0.006" pos="-0.048 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell31_f2" type="sphere" size="0.006" pos="-0.0536292 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell31_f3" type="sphere" size="0.006" pos="-0.0423708 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell32" pos="-0.024 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell32_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.024 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell32_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0296292 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell32_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0183708 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell32_f1" type="sphere" size="0.006" pos="-0.024 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell32_f2" type="sphere" size="0.006" pos="-0.0296292 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell32_f3" type="sphere" size="0.006" pos="-0.0183708 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell33" pos="0 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell33_f1" type="box" size="0.0035 0.0035 0.00075" pos="3.9801e-19 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell33_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.00562917 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell33_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.00562917 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell33_f1" type="sphere" size="0.006" pos="3.9801e-19 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell33_f2" type="sphere" size="0.006" pos="-0.00562917 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell33_f3" type="sphere" size="0.006" pos="0.00562917 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell34" pos="0.024 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell34_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.024 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell34_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0183708 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell34_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0296292 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell34_f1" type="sphere" size="0.006" pos="0.024 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell34_f2" type="sphere" size="0.006" pos="0.0183708 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell34_f3" type="sphere" size="0.006" pos="0.0296292 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell35" pos="0.048 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell35_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.048 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell35_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0423708 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell35_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0536292 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell35_f1" type="sphere" size="0.006" pos="0.048 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell35_f2" type="sphere" size="0.006" pos="0.0423708 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell35_f3" type="sphere" size="0.006" pos="0.0536292 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell36" pos="0.072 -0.0311769 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell36_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.072 -0.0246769 -0.00075" class="skin_pad"/>
-    <geom name="right_cell36_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0663708 -0.0344269 -0.00075" class="skin_pad"/>
-    <geom name="right_cell36_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0776292 -0.0344269 -0.00075" class="skin_pad"/>
+    <geom name="right_cell36_f1" type="sphere" size="0.006" pos="0.072 -0.0246769 -0.006" class="skin_pad"/>
+    <geom name="right_cell36_f2" type="sphere" size="0.006" pos="0.0663708 -0.0344269 -0.006" class="skin_pad"/>
+    <geom name="right_cell36_f3" type="sphere" size="0.006" pos="0.0776292 -0.0344269 -0.006" class="skin_pad"/>
     <site name="right_cell37" pos="-0.06 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell37_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.06 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell37_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0656292 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell37_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0543708 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell37_f1" type="sphere" size="0.006" pos="-0.06 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell37_f2" type="sphere" size="0.006" pos="-0.0656292 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell37_f3" type="sphere" size="0.006" pos="-0.0543708 -0.0552115 -0.006" class="skin_pad"/>
     <site name="right_cell38" pos="-0.036 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell38_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.036 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell38_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0416292 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell38_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.0303708 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell38_f1" type="sphere" size="0.006" pos="-0.036 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell38_f2" type="sphere" size="0.006" pos="-0.0416292 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell38_f3" type="sphere" size="0.006" pos="-0.0303708 -0.0552115 -0.006" class="skin_pad"/>
     <site name="right_cell39" pos="-0.012 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell39_f1" type="box" size="0.0035 0.0035 0.00075" pos="-0.012 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell39_f2" type="box" size="0.0035 0.0035 0.00075" pos="-0.0176292 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell39_f3" type="box" size="0.0035 0.0035 0.00075" pos="-0.00637083 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell39_f1" type="sphere" size="0.006" pos="-0.012 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell39_f2" type="sphere" size="0.006" pos="-0.0176292 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell39_f3" type="sphere" size="0.006" pos="-0.00637083 -0.0552115 -0.006" class="skin_pad"/>
     <site name="right_cell40" pos="0.012 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell40_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.012 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell40_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.00637083 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell40_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0176292 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell40_f1" type="sphere" size="0.006" pos="0.012 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell40_f2" type="sphere" size="0.006" pos="0.00637083 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell40_f3" type="sphere" size="0.006" pos="0.0176292 -0.0552115 -0.006" class="skin_pad"/>
     <site name="right_cell41" pos="0.036 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell41_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.036 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell41_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0303708 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell41_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0416292 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell41_f1" type="sphere" size="0.006" pos="0.036 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell41_f2" type="sphere" size="0.006" pos="0.0303708 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell41_f3" type="sphere" size="0.006" pos="0.0416292 -0.0552115 -0.006" class="skin_pad"/>
     <site name="right_cell42" pos="0.06 -0.0519615 0" size="0.0115 0.0003" type="cylinder" class="skin_cell"/>
-    <geom name="right_cell42_f1" type="box" size="0.0035 0.0035 0.00075" pos="0.06 -0.0454615 -0.00075" class="skin_pad"/>
-    <geom name="right_cell42_f2" type="box" size="0.0035 0.0035 0.00075" pos="0.0543708 -0.0552115 -0.00075" class="skin_pad"/>
-    <geom name="right_cell42_f3" type="box" size="0.0035 0.0035 0.00075" pos="0.0656292 -0.0552115 -0.00075" class="skin_pad"/>
+    <geom name="right_cell42_f1" type="sphere" size="0.006" pos="0.06 -0.0454615 -0.006" class="skin_pad"/>
+    <geom name="right_cell42_f2" type="sphere" size="0.006" pos="0.0543708 -0.0552115 -0.006" class="skin_pad"/>
+    <geom name="right_cell42_f3" type="sphere" size="0.006" pos="0.0656292 -0.0552115 -0.006" class="skin_pad"/>
   </body>
 </mujoco>

@@ -1,17 +1,19 @@
 """Read one skin patch out of the physics: pad forces, IR proximity, MEMS acceleration.
 
-* **Force**: the normal force on every force pad, summed from the contacts MuJoCo solved
-  (``efc_force``), vectorised over all contacts; exact totals, no touch sensors.
+* **Force**: what an ideal load cell under each force pad measures, the component along
+  the cell normal of the contact forces MuJoCo solved on that pad (from ``efc_force``,
+  vectorised over all contacts; exact totals, no touch sensors).
 * **Proximity**: a ray from each cell centre along its normal (the patch's own body
-  excluded); the distance to the first geom hit.
+  excluded): the distance to the first geom hit. Rays are cast only from cells that some
+  geom's bounding box covers, so a patch with nothing near it costs little.
 * **Acceleration**: what a MEMS accelerometer at each cell measures, the specific force
   (gravity included) in the cell frame, averaged over the 10 ms output window. The patch is
   one rigid body, so every cell's value follows from the patch site's linear acceleration
-  ``a``, angular velocity ``w`` and angular acceleration ``alpha``:
-  ``a_i = a + alpha x r_i + w x (w x r_i)``; the window averages of ``a``, ``alpha`` and
-  ``w w^T`` make the average exact.
+  ``a``, angular velocity ``w`` and angular acceleration ``alpha`` (MuJoCo sensors):
+  ``a_i = a + alpha x r_i + w x (w x r_i)``; averaging ``a``, ``alpha`` and ``w w^T`` over
+  the window makes the average exact.
 
-:meth:`SkinReadout.accumulate` runs after every physics step (cheap: three sensor reads);
+:meth:`SkinReadout.accumulate` runs after every physics step (one copy of nine numbers);
 :meth:`SkinReadout.frame` runs once per 100 Hz output and applies the firmware.
 """
 
@@ -29,15 +31,16 @@ from smi_console.skin.frame import N_CELLS, Side, side_index
 from smi_console.skin.layout import accel_sign, patch_layout
 
 RAY_START_DEPTH_M = 0.002  # rays start this far below the surface, inside the patch body
+_WINDOW = 64  # steps an acceleration window can hold before it grows
 
 
 class RawSkin(NamedTuple):
     """Physical values of one patch at one output tick.
 
     Attributes:
-        force: ``(43, 3)`` normal force on each force pad (N, >= 0).
+        force: ``(43, 3)`` normal force on each force pad (N).
         distance: ``(43,)`` distance to the nearest object along each cell normal (m;
-            -1 where nothing was hit).
+            -1 where nothing is within reach).
         accel: ``(43, 3)`` window-averaged specific force in each cell frame (m/s^2),
             the left patch's x already negated (:func:`smi_console.skin.layout.accel_sign`).
     """
@@ -58,7 +61,7 @@ class SkinReadout:
 
     Raises:
         UnknownNameError: ``side`` is not ``left`` or ``right``.
-        SimulationError: the model has no such patch or lacks its accelerometer sensors.
+        SimulationError: the model has no such patch or lacks its patch-site sensors.
     """
 
     def __init__(
@@ -74,11 +77,14 @@ class SkinReadout:
         self.firmware = Firmware(firmware, side, seed)
         self.body_id = _require(model, mujoco.mjtObj.mjOBJ_BODY, names.patch_body(side))
         self.site_id = _require(model, mujoco.mjtObj.mjOBJ_SITE, names.patch_site(side))
-        self._sensor_slices = [
-            _sensor_slice(model, names.accel_sensor(side), mujoco.mjtSensor.mjSENS_ACCELEROMETER),
-            _sensor_slice(model, f"{side}_patch_gyro", mujoco.mjtSensor.mjSENS_GYRO),
-            _sensor_slice(model, f"{side}_patch_angacc", mujoco.mjtSensor.mjSENS_FRAMEANGACC),
+        adrs = [
+            _sensor_adr(model, names.accel_sensor(side), mujoco.mjtSensor.mjSENS_ACCELEROMETER),
+            _sensor_adr(model, f"{side}_patch_gyro", mujoco.mjtSensor.mjSENS_GYRO),
+            _sensor_adr(model, f"{side}_patch_angacc", mujoco.mjtSensor.mjSENS_FRAMEANGACC),
         ]
+        idx = np.concatenate([np.arange(a, a + 3) for a in adrs])
+        contiguous = np.array_equal(idx, np.arange(idx[0], idx[0] + 9))
+        self._sensors: slice | np.ndarray = slice(idx[0], idx[0] + 9) if contiguous else idx
         lay = patch_layout(side)
         self._cell_sites = np.array(
             [
@@ -86,94 +92,155 @@ class SkinReadout:
                 for i in range(N_CELLS)
             ]
         )
-        # Cell positions relative to the patch site, in the patch frame.
-        self._r = lay.centres  # the patch site is the patch body's origin
+        self._r = lay.centres  # cell positions in the patch frame (patch site = body origin)
         self._rot = lay.rotations  # cell frame -> patch frame
+        self._flat = bool(np.allclose(lay.rotations, np.eye(3)))
+        self._patch_radius = float(np.linalg.norm(lay.centres, axis=1).max())
+        self._normal_patch = lay.rotations[:, :, 2]  # cell normals in the patch frame
         self._sign = accel_sign(side)
-        # pad lookup: geom id -> flat pad index (cell * 3 + k), -1 for other geoms
+        # geom id -> flat pad index (cell * 3 + k), -1 for other geoms
         self._pad_of_geom = np.full(model.ngeom, -1, dtype=np.int64)
         for j, gname in enumerate(names.pad_geoms(side)):
             self._pad_of_geom[_require(model, mujoco.mjtObj.mjOBJ_GEOM, gname)] = j
+        # Geoms a proximity ray may hit: not on the patch body. Planes (the floor) are left out
+        # of the pre-check: no patch comes within the 5 cm proximity range of the floor.
+        own = model.geom_bodyid == self.body_id
+        plane = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        self._ray_geoms = np.flatnonzero(~own & ~plane)
         self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self._ray_out = np.zeros(1, dtype=np.int32)
+        self._geomid = np.zeros(1, dtype=np.int32)
+        self._buf = np.zeros((_WINDOW, 9))
         self.reset()
 
     def reset(self, seed: int | None = None) -> None:
         """Clear the acceleration window and the firmware state (after ``mj_resetData``)."""
-        self._sum = np.zeros(9)
-        self._ww = np.zeros((3, 3))
         self._n = 0
         self.firmware.reset(seed)
 
     def accumulate(self, data: mujoco.MjData) -> None:
         """Add the current physics step to the acceleration window (call every step)."""
-        lin, gyro, angacc = self._sensor_slices
-        sd = data.sensordata
-        self._sum[0:3] += sd[lin]
-        self._sum[3:6] += sd[angacc]
-        w = sd[gyro]
-        self._ww += np.outer(w, w)
+        if self._n == len(self._buf):
+            self._buf = np.concatenate([self._buf, np.zeros_like(self._buf)])
+        self._buf[self._n] = data.sensordata[self._sensors]
         self._n += 1
 
     def pad_forces(self, data: mujoco.MjData) -> np.ndarray:
-        """``(43, 3)`` normal force on every force pad now (N), from the solved contacts."""
+        """``(43, 3)`` load along the cell normal on every force pad now (N)."""
         out = np.zeros(N_CELLS * 3)
-        ncon = data.ncon
-        if ncon == 0:
+        if data.ncon == 0:
             return out.reshape(N_CELLS, 3)
         con = data.contact
-        geom = con.geom[:ncon]
-        adr = con.efc_address[:ncon]
-        pad = np.maximum(self._pad_of_geom[geom[:, 0]], self._pad_of_geom[geom[:, 1]])
-        keep = (pad >= 0) & (adr >= 0)
-        if not np.any(keep):
+        geom, adr = con.geom, con.efc_address
+        pad1, pad2 = self._pad_of_geom[geom[:, 0]], self._pad_of_geom[geom[:, 1]]
+        pad = np.maximum(pad1, pad2)  # a pad never touches a pad
+        idx = np.flatnonzero((pad >= 0) & (adr >= 0))
+        if len(idx) == 0:
             return out.reshape(N_CELLS, 3)
-        pad, adr, dim = pad[keep], adr[keep], con.dim[:ncon][keep]
-        efc = data.efc_force
-        if self._elliptic:
-            fn = efc[adr]
+        pad, adr, dim = pad[idx], adr[idx], con.dim[idx]
+        local = self._contact_local_force(data.efc_force, adr, dim, con.friction[idx])
+        # Load cell axis (the pad's cell normal) in each contact frame (normal, t1, t2).
+        rot = data.site_xmat[self.site_id].reshape(3, 3)
+        frame = con.frame[idx].reshape(-1, 3, 3)
+        if self._flat:
+            axis = frame @ rot[:, 2]
         else:
-            # Pyramidal cone: the normal force is the sum over the 2 (dim - 1) edges.
-            fn = np.zeros(len(adr))
-            for d in np.unique(dim):
-                sel = dim == d
-                n_rows = 1 if d == 1 else 2 * (d - 1)
-                rows = adr[sel][:, None] + np.arange(n_rows)[None, :]
-                fn[sel] = efc[rows].sum(axis=1)
-        np.add.at(out, pad, fn)
+            axis = np.einsum("cij,cj->ci", frame, self._normal_patch[pad // 3] @ rot.T)
+        # The force on geom2 is frame^T f; the pad is loaded by what it pushes on the other geom.
+        sign = np.where(pad1[idx] >= 0, 1.0, -1.0)
+        np.add.at(out, pad, sign * np.einsum("ci,ci->c", local, axis))
         return out.reshape(N_CELLS, 3)
 
+    def _contact_local_force(
+        self, efc: np.ndarray, adr: np.ndarray, dim: np.ndarray, friction: np.ndarray
+    ) -> np.ndarray:
+        """Linear contact force ``(n, 3)`` in each contact frame (normal, t1, t2)."""
+        f = np.zeros((len(adr), 3))
+        if self._elliptic:
+            f[:, 0] = efc[adr]
+            has_t = dim >= 3
+            f[has_t, 1] = efc[adr[has_t] + 1]
+            f[has_t, 2] = efc[adr[has_t] + 2]
+            return f
+        # Pyramidal cone: edge pairs (n +- mu_j t_j); normal = sum of all edges.
+        groups = [slice(None)] if dim.min() == dim.max() else [dim == d for d in np.unique(dim)]
+        for sel in groups:
+            d = int(dim[sel][0])
+            if d == 1:
+                f[sel, 0] = efc[adr[sel]]
+                continue
+            edges = efc[adr[sel][:, None] + np.arange(2 * (d - 1))]
+            f[sel, 0] = edges.sum(axis=1)
+            f[sel, 1] = friction[sel, 0] * (edges[:, 0] - edges[:, 1])
+            f[sel, 2] = friction[sel, 1] * (edges[:, 2] - edges[:, 3])
+        return f
+
     def distances(self, data: mujoco.MjData) -> np.ndarray:
-        """``(43,)`` distance from each cell centre to the first geom along its normal (m)."""
-        out = np.empty(N_CELLS)
-        xpos = data.site_xpos
-        xmat = data.site_xmat
-        gid = self._ray_out
-        for i, sid in enumerate(self._cell_sites):
-            z = xmat[sid].reshape(3, 3)[:, 2]
-            start = xpos[sid] - RAY_START_DEPTH_M * z
-            dist = mujoco.mj_ray(self.model, data, start, z, None, 1, self.body_id, gid)
-            out[i] = dist - RAY_START_DEPTH_M if dist >= 0 else -1.0
+        """``(43,)`` distance from each cell centre to the first geom along its normal (m).
+
+        -1 where nothing is within the firmware's proximity range.
+        """
+        reach = self.firmware.config.prox_range_m
+        out = np.full(N_CELLS, -1.0)
+        rot = data.site_xmat[self.site_id].reshape(3, 3)
+        origin = data.site_xpos[self.site_id]
+        g = self._ray_geoms
+        if len(g) == 0:
+            return out
+        m = self.model
+        # Only geoms whose bounding sphere comes within reach of the patch's ...
+        dist = np.linalg.norm(data.geom_xpos[g] - origin, axis=1)
+        g = g[dist < m.geom_rbound[g] + self._patch_radius + reach]
+        if len(g) == 0:
+            return out
+        # ... bounding box in the patch frame (centre c, half sizes h) ...
+        gmat = data.geom_xmat[g].reshape(-1, 3, 3)
+        rel_rot = np.einsum("ji,gjk->gik", rot, gmat)  # geom axes in the patch frame
+        aabb = m.geom_aabb[g]  # in the geom frame: centre offset (3), half sizes (3)
+        c = (data.geom_xpos[g] - origin) @ rot + np.einsum("gik,gk->gi", rel_rot, aabb[:, :3])
+        h = np.einsum("gik,gk->gi", np.abs(rel_rot), aabb[:, 3:])
+        # ... must reach into the slab in front of the patch ...
+        near = (c[:, 2] + h[:, 2] > -RAY_START_DEPTH_M) & (c[:, 2] - h[:, 2] < reach)
+        if not np.any(near):
+            return out
+        # ... and cover a cell laterally for that cell's ray to be cast.
+        c, h = c[near], h[near]
+        d = np.abs(self._r[:, None, :2] - c[None, :, :2]) <= h[None, :, :2]
+        cells = np.flatnonzero(np.any(d[..., 0] & d[..., 1], axis=1))
+        if len(cells) == 0:
+            return out
+        normals = self._normal_patch[cells] @ rot.T  # world
+        starts = origin + self._r[cells] @ rot.T - RAY_START_DEPTH_M * normals
+        geomid, body = self._geomid, self.body_id
+        dist = np.array(
+            [
+                mujoco.mj_ray(m, data, p, v, None, 1, body, geomid)
+                for p, v in zip(starts, normals, strict=True)
+            ]
+        )
+        hit = (dist >= 0) & (dist <= reach + RAY_START_DEPTH_M)
+        out[cells[hit]] = np.maximum(dist[hit] - RAY_START_DEPTH_M, 0.0)
         return out
 
     def accelerations(self, data: mujoco.MjData) -> np.ndarray:
         """``(43, 3)`` window-averaged specific force in the cell frames (m/s^2).
 
-        Uses the steps accumulated since the last call (or the current state if none) and
+        Averages the steps accumulated since the last call (the current state if none) and
         starts a new window.
         """
         if self._n == 0:
             self.accumulate(data)
-        n = self._n
-        a = self._sum[0:3] / n  # patch frame (accelerometer sensor)
+        win = self._buf[: self._n]
+        mean = win.mean(axis=0)
+        a = mean[0:3]  # patch frame (accelerometer)
+        w = win[:, 3:6]  # patch frame (gyro)
+        ww = w.T @ w / self._n
         rot = data.site_xmat[self.site_id].reshape(3, 3)
-        alpha = rot.T @ (self._sum[3:6] / n)  # world -> patch frame
-        ww = self._ww / n
-        r = self._r
-        acc = a[None, :] + np.cross(alpha[None, :], r) + r @ ww.T - np.trace(ww) * r
-        acc = np.einsum("kji,kj->ki", self._rot, acc)  # patch frame -> cell frame (R_i^T)
-        self._sum[:] = 0.0
-        self._ww[:] = 0.0
+        al = rot.T @ mean[6:9]  # world -> patch frame (frame angular acceleration)
+        skew = np.array([[0.0, -al[2], al[1]], [al[2], 0.0, -al[0]], [-al[1], al[0], 0.0]])
+        m = skew + ww - np.trace(ww) * np.eye(3)  # alpha x r + w (w . r) - r |w|^2 = M r
+        acc = a[None, :] + self._r @ m.T
+        if not self._flat:
+            acc = np.einsum("kji,kj->ki", self._rot, acc)  # patch frame -> cell frame (R_i^T)
         self._n = 0
         return acc * self._sign[None, :]
 
@@ -194,12 +261,11 @@ def _require(model: mujoco.MjModel, objtype: mujoco.mjtObj, name: str) -> int:
     return int(i)
 
 
-def _sensor_slice(model: mujoco.MjModel, name: str, kind: mujoco.mjtSensor) -> slice:
+def _sensor_adr(model: mujoco.MjModel, name: str, kind: mujoco.mjtSensor) -> int:
     i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
     if i < 0 or model.sensor_type[i] != kind:
         raise SimulationError(
             f"the model lacks the {kind.name[9:].lower()} sensor {name!r} on its patch site"
-            " (scenes from smi_console.sim.scene.build_spec have it)"
+            " (the scenes in robot_assets/smi_robot have it)"
         )
-    adr = int(model.sensor_adr[i])
-    return slice(adr, adr + 3)
+    return int(model.sensor_adr[i])

@@ -99,11 +99,6 @@ def normalise_accel(accel_ms2: np.ndarray, cfg: FirmwareConfig) -> np.ndarray:
     return 0.5 + np.asarray(accel_ms2) / (2.0 * cfg.accel_range_g * G0)
 
 
-def _quantise(x: np.ndarray, lo: float, hi: float, bits: int) -> np.ndarray:
-    lsb = (hi - lo) / (2**bits - 1)
-    return lo + np.round((np.clip(x, lo, hi) - lo) / lsb) * lsb
-
-
 class Firmware:
     """The stateful firmware of one patch: noise, quantisation, normalisation, low-pass.
 
@@ -116,13 +111,25 @@ class Firmware:
     def __init__(self, config: FirmwareConfig, side: Side, seed: int = 0) -> None:
         self.config = config
         self.side = side
+        cfg = config
+        fs = cfg.accel_range_g * G0
+        # Per column of the (43, 7) cell-major frame: physical range, ADC step, noise.
+        lo = np.array([0.0, 0.0, 0.0, 0.0, -fs, -fs, -fs])
+        hi = np.array([cfg.force_range_n] * 3 + [1.0] + [fs] * 3)
+        bits = np.array([cfg.force_bits] * 3 + [cfg.prox_bits] + [cfg.accel_bits] * 3)
+        sigma = np.array([cfg.force_noise_n] * 3 + [cfg.prox_noise] + [cfg.accel_noise_g * G0] * 3)
+        self._lo, self._hi = lo, hi
+        self._lsb = (hi - lo) / (2.0**bits - 1)
+        self._sigma = np.tile(sigma, (N_CELLS, 1))
+        self._scale = 1.0 / (hi - lo)  # physical -> [0, 1]: (x - lo) * scale
         dev = np.random.default_rng([config.device_seed, side_index(side)])
-        self._accel_bias = dev.normal(0.0, config.accel_bias_g * G0, size=(N_CELLS, 3))
+        self._bias = np.zeros((N_CELLS, N_CHANNELS))
+        self._bias[:, 4:7] = dev.normal(0.0, cfg.accel_bias_g * G0, size=(N_CELLS, 3))
         self._seed = seed
         self.reset()
 
     def reset(self, seed: int | None = None) -> None:
-        """Forget the filter state (the next frame starts it) and restart the noise."""
+        """Forget the filter state (the next sample starts it) and restart the noise."""
         if seed is not None:
             self._seed = seed
         self._rng = np.random.default_rng([self._seed, side_index(self.side), 1])
@@ -144,36 +151,21 @@ class Firmware:
             ``(301,)`` float32 in [0, 1].
         """
         cfg = self.config
-        force_n = _check(force_n, (N_CELLS, 3), "force_n")
-        distance_m = _check(distance_m, (N_CELLS,), "distance_m")
-        accel_ms2 = _check(accel_ms2, (N_CELLS, 3), "accel_ms2")
-        out = np.empty((N_CELLS, N_CHANNELS), dtype=np.float64)
-        prox = normalise_proximity(distance_m, cfg)
+        x = np.empty((N_CELLS, N_CHANNELS))
+        x[:, 0:3] = _check(force_n, (N_CELLS, 3), "force_n")
+        x[:, 3] = normalise_proximity(_check(distance_m, (N_CELLS,), "distance_m"), cfg)
+        x[:, 4:7] = _check(accel_ms2, (N_CELLS, 3), "accel_ms2")
         if cfg.noise:
-            rng = self._rng
-            f = force_n + rng.normal(0.0, cfg.force_noise_n, size=force_n.shape)
-            f = _quantise(f, 0.0, cfg.force_range_n, cfg.force_bits)
-            p = _quantise(
-                prox + rng.normal(0.0, cfg.prox_noise, size=prox.shape), 0.0, 1.0, cfg.prox_bits
-            )
-            fs = cfg.accel_range_g * G0
-            a = (
-                accel_ms2
-                + self._accel_bias
-                + rng.normal(0.0, cfg.accel_noise_g * G0, size=accel_ms2.shape)
-            )
-            a = _quantise(a, -fs, fs, cfg.accel_bits)
-        else:
-            f, p, a = force_n, prox, accel_ms2
-        out[:, 0:3] = normalise_force(f, cfg)
-        out[:, 3] = p
-        out[:, 4:7] = normalise_accel(a, cfg)
-        np.clip(out, 0.0, 1.0, out=out)
+            x += self._bias
+            x += self._sigma * self._rng.standard_normal(x.shape)
+            np.clip(x, self._lo, self._hi, out=x)
+            x = self._lo + np.round((x - self._lo) / self._lsb) * self._lsb
+        out = np.clip((x - self._lo) * self._scale, 0.0, 1.0)
         if self._state is None:
             self._state = out
         else:
-            self._state = self._state + cfg.lowpass_alpha * (out - self._state)
-        return np.clip(self._state, 0.0, 1.0).reshape(FRAME_WIDTH).astype(np.float32)
+            self._state += cfg.lowpass_alpha * (out - self._state)
+        return self._state.reshape(FRAME_WIDTH).astype(np.float32)
 
 
 def _check(x: np.ndarray, shape: tuple[int, ...], name: str) -> np.ndarray:
