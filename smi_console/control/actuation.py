@@ -46,6 +46,7 @@ class RobotActuators:
         self.base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
         gj = [int(model.actuator_trnid[a, 0]) for a in self.gripper]
         self._gripper_qpos = model.jnt_qposadr[gj]
+        self._sites: dict[str, int] = {}
         self.gripper_target = np.zeros(2)
         self.wheel_target = np.zeros(2)
 
@@ -78,7 +79,9 @@ class RobotActuators:
 
     def site_pose(self, data: mujoco.MjData, name: str) -> tuple[np.ndarray, np.ndarray]:
         """World position and wxyz quaternion of a site."""
-        sid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
+        sid = self._sites.get(name)
+        if sid is None:
+            sid = self._sites[name] = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
         q = np.empty(4)
         mujoco.mju_mat2Quat(q, data.site_xmat[sid])
         return data.site_xpos[sid].copy(), q

@@ -12,21 +12,24 @@ from __future__ import annotations
 import numpy as np
 
 from smi_console.errors import ShapeError
-from smi_console.skin.frame import FRAME_WIDTH, N_CELLS, N_CHANNELS, Side, side_index
+from smi_console.skin.firmware import FirmwareConfig
+from smi_console.skin.frame import FRAME_WIDTH, N_CELLS, N_CHANNELS, SIDES, Side, side_index
 from smi_console.skin.layout import patch_layout
 
-# Frame units -> newtons when the skin package has no calibrated K_F (one pad at full
-# scale reads 1.0; 3 pads x 43 cells at full scale would be 43 * FALLBACK_K_F newtons).
-FALLBACK_K_F = 30.0
+# Frame units -> newtons when the skin package has no calibrated K_F: a pad reads
+# f / force_range_n, so k_f / 3 = force_range_n turns the summed frame values into newtons.
+FALLBACK_K_F = 3.0 * FirmwareConfig().force_range_n
 
 _FORCE_COLS = (np.arange(N_CELLS)[:, None] * N_CHANNELS + np.arange(3)[None, :]).reshape(-1)
 
 
+_NORMALS = {s: np.ascontiguousarray(patch_layout(s).rotations[:, :, 2]) for s in SIDES}
+
+
 def _fallback_pseudo_force(frame: np.ndarray, side: Side, k_f: float) -> np.ndarray:
-    rot = patch_layout(side).rotations
     pads = np.asarray(frame, dtype=np.float64)[_FORCE_COLS].reshape(N_CELLS, 3)
     normal_sum = pads.sum(axis=1)  # f1 + f2 + f3 per cell, along the cell z
-    return k_f / 3.0 * np.einsum("ki,k->i", rot[:, :, 2], normal_sum)
+    return k_f / 3.0 * (normal_sum @ _NORMALS[side])
 
 
 def _resolve():
