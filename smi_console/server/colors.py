@@ -4,7 +4,7 @@ A cell's value for a modality is a number in [0, 1]: ``force`` the mean of its t
 readings, ``proximity`` its proximity reading, ``acceleration`` the magnitude of the
 specific force's deviation from mid-scale (0.5 encodes zero), ``combined`` the largest
 of the three. ``web/js/draw.js`` computes the same values from the streamed frames and
-reads the colour stops from ``/api/meta``.
+reads the colour stops from ``/api/meta``; both colour ``sqrt(value)``.
 """
 
 from __future__ import annotations
@@ -50,8 +50,12 @@ def cell_values(frames: np.ndarray, modality: HeatModality) -> np.ndarray:
 
 
 def colormap(values: np.ndarray) -> np.ndarray:
-    """Values in [0, 1] → uint8 RGB colours, shape ``values.shape + (3,)``."""
-    v = np.clip(np.asarray(values, np.float64), 0.0, 1.0)
+    """Values in [0, 1] → uint8 RGB colours, shape ``values.shape + (3,)``.
+
+    The map is applied to ``sqrt(value)`` so that light touches (a few percent of the
+    firmware range) are visible.
+    """
+    v = np.sqrt(np.clip(np.asarray(values, np.float64), 0.0, 1.0))
     out = np.stack([np.interp(v, _POS, _RGB[:, k]) for k in range(3)], axis=-1)
     return np.round(out).astype(np.uint8)
 

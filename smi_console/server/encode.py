@@ -39,6 +39,7 @@ def view_json(view: View, *, with_frames: bool = True) -> dict[str, Any]:
         "rtf": round(float(view.rtf), 3),
         "injecting": view.injecting,
         "model": view.model,
+        "targets": {k: _round(p[0], 4) for k, p in view.targets.items()},
     }
     if with_frames:
         out["frames"] = frames_b64(view.frames)

@@ -112,6 +112,10 @@ class SceneView:
         if key >= 0:
             mujoco.mj_resetDataKeyframe(m, d, key)
         mujoco.mj_forward(m, d)
+        torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        look = d.xpos[torso] if torso >= 0 else np.array([0.0, 0.0, 0.8])
+        srv.initial_camera.look_at = tuple(look)
+        srv.initial_camera.position = tuple(look + np.array([1.3, -1.1, 0.5]))
         for b in range(1, m.nbody):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
             self._bodies[b] = srv.scene.add_frame(

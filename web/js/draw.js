@@ -6,7 +6,7 @@ let STOPS = [[0, [16, 20, 48]], [1, [252, 255, 164]]];
 export function setStops(stops) { STOPS = stops; }
 
 export function color(v) {
-  v = Math.min(1, Math.max(0, v));
+  v = Math.sqrt(Math.min(1, Math.max(0, v)));  // as colors.py: light touches stay visible
   for (let i = 1; i < STOPS.length; i++) {
     const [p1, c1] = STOPS[i], [p0, c0] = STOPS[i - 1];
     if (v <= p1) {

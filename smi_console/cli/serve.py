@@ -1,0 +1,59 @@
+"""``smi-console serve``: the operator console (live loop, 3D view, API, pages) in one process."""
+
+from __future__ import annotations
+
+import argparse
+import threading
+from pathlib import Path
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "serve",
+        help="start the browser console (prints one URL)",
+        description="Start the live loop, the viser 3D view and the web console; print one URL.",
+    )
+    p.add_argument("--host", default="127.0.0.1", help="bind address (non-loopback needs a token)")
+    p.add_argument("--port", type=int, default=8000, help="HTTP port (0: a free one)")
+    p.add_argument("--viser-port", type=int, default=8080, help="3D view port (0: a free one)")
+    p.add_argument(
+        "--data", type=Path, default=None, help="dataset folder (default ~/.smi-console/data)"
+    )
+    p.add_argument(
+        "--models", type=Path, default=None, help="model registry (default ~/.smi-console/models)"
+    )
+    p.add_argument("--model", default=None, help="model folder or registry version to activate")
+    p.add_argument("--token", default=None, help="access token (generated for non-loopback hosts)")
+    p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
+    p.add_argument("--no-viser", action="store_true", help="do not start the 3D view")
+    p.add_argument("--no-sim", action="store_true", help="no physics: an idle loop (API work)")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from smi_console.server.bootstrap import ServeOptions, build_console
+    from smi_console.server.config import ServerConfig
+
+    cfg = ServerConfig(
+        host=args.host,
+        port=args.port,
+        viser_port=args.viser_port,
+        token=args.token,
+        data_dir=args.data,
+        models_dir=args.models,
+        viser=not args.no_viser,
+    )
+    console = build_console(
+        ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)
+    )
+    url = console.start()
+    for b in console.state.banners:
+        print(f"note: {b}")
+    print(f"SMI Console: {url}", flush=True)
+    try:
+        threading.Event().wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        console.stop()
+    return 0

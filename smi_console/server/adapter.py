@@ -1,0 +1,166 @@
+"""The control package's live loop (:class:`~smi_console.control.loop.TeleopLoop`) as a
+:class:`~smi_console.server.live.LiveLoop` for the console."""
+
+from __future__ import annotations
+
+import math
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.server import live
+from smi_console.server.live import Command, View
+
+
+def _finite(obj: Any) -> Any:
+    """JSON-safe copy: non-finite floats (a held motion ends at +inf) become ``None``."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def _intent(cmd: Command) -> Any:
+    from smi_console.control import commands as c
+
+    if isinstance(cmd, live.Inject):
+        return c.Inject(
+            sides=tuple(cmd.sides),
+            motion=cmd.motion,
+            force=cmd.force,
+            duration_s=cmd.duration_s,
+            operator=cmd.operator,
+            hold=cmd.hold,
+        )
+    if isinstance(cmd, live.Poke):
+        return c.Poke(side=cmd.side, cell=cmd.cell)
+    if isinstance(cmd, live.Teleop):
+        return c.Teleop(enabled=cmd.enabled)
+    if isinstance(cmd, live.SwapModel):
+        name = None if cmd.model_dir is None else Path(cmd.model_dir).name
+        return c.SwapModel(model_dir=cmd.model_dir, name=name)
+    simple = {
+        live.StopInject: c.StopInject,
+        live.EStop: c.EStop,
+        live.Release: c.Release,
+        live.ResetScene: c.ResetScene,
+    }
+    return simple[type(cmd)]()
+
+
+class TeleopLoopAdapter:
+    """Forwards commands to a ``TeleopLoop`` and turns its snapshots into views.
+
+    Body poses are copied from the loop's ``MjData`` when a view is built (a read of
+    arrays the loop thread writes; a torn read only misdraws one frame), because the
+    snapshot carries the end effectors and the base but not every body.
+
+    Args:
+        loop: the control loop (its thread is started and stopped through this adapter).
+    """
+
+    def __init__(self, loop: Any) -> None:
+        self.loop = loop
+        self._lock = threading.Lock()
+        self._cache: tuple[int, View] | None = None
+
+    @property
+    def model(self) -> Any:
+        """The loop's MuJoCo model (static geometry for the 3D view)."""
+        return self.loop.scene.model
+
+    def start(self) -> None:
+        """Start the loop's real-time thread."""
+        self.loop.start()
+
+    def stop(self) -> None:
+        """Stop the loop's thread."""
+        self.loop.stop()
+
+    def submit(self, command: Command) -> None:
+        """Queue the matching control intent."""
+        self.loop.submit(_intent(command))
+
+    def history(self, n: int) -> np.ndarray:
+        """The last ``n`` skin frames."""
+        return self.loop.history(n)
+
+    def view(self) -> View:
+        """The latest snapshot as a view (built once per tick)."""
+        snap = self.loop.snapshot()
+        with self._lock:
+            if self._cache is not None and self._cache[0] == snap.seq:
+                return self._cache[1]
+            view = self._convert(snap)
+            self._cache = (snap.seq, view)
+            return view
+
+    def _convert(self, s: Any) -> View:
+        probs = None
+        if s.probs is not None:
+            p = np.asarray(s.probs, np.float32)
+            if tuple(s.classes) != CLASS_SLUGS:  # reorder a model with another class order
+                full = np.zeros((2, len(CLASS_SLUGS)), np.float32)
+                for k, c in enumerate(s.classes):
+                    if c in CLASS_SLUGS:
+                        full[:, CLASS_SLUGS.index(c)] = p[:, k]
+                p = full
+            probs = p
+        st = s.safety
+        ev = st.last_event
+        safety = {
+            "estop": bool(st.estop),
+            "watchdog": "overdue" if st.watchdog else "ok",
+            "malformed": bool(st.malformed),
+            "side_stopped": list(st.side_stopped),
+            "teleop": bool(s.teleop),
+            "ik": "ok" if s.ik_ok else s.ik_message,
+            "simulation": True,
+            "last_event": None if ev is None else getattr(ev, "detail", str(ev)),
+        }
+        if s.last_error:
+            safety["last_error"] = s.last_error
+        latency = {k: float(v) for k, v in s.timings_ms.items()}
+        for side, v in s.latency_ms.items():
+            if v is not None:
+                latency[f"contact→command {side}"] = float(v)
+        d = self.loop.scene.data
+        return View(
+            seq=int(s.seq),
+            t=float(s.t),
+            frames=s.frames,
+            probs=probs,
+            commands=np.asarray(s.commands, np.float32),
+            ft=np.asarray(s.ft, np.float32),
+            safety=safety,
+            latency_ms=latency,
+            rtf=float(s.rtf),
+            injecting=_finite(s.source),
+            xpos=np.array(d.xpos, copy=True),
+            xquat=np.array(d.xquat, copy=True),
+            targets={f"{side}_target": pose for side, pose in s.targets.items()},
+            model=s.model,
+        )
+
+
+def build_sim_loop(
+    model_dir: str | Path | None, *, support: str = "elastomer", seed: int = 0
+) -> TeleopLoopAdapter:
+    """The simulated robot with two operator hands, the classifier (if given), the loop."""
+    from smi_console.control.loop import TeleopLoop
+    from smi_console.control.sim_source import SimSource, build_teleop_scene
+
+    classifier, name = None, None
+    if model_dir is not None:
+        from smi_console.classifier.stream import StreamingClassifier
+
+        classifier, name = StreamingClassifier.load(model_dir), Path(model_dir).name
+    scene = build_teleop_scene(support, seed=seed)
+    loop = TeleopLoop(scene, SimSource(scene, seed=seed), classifier, model_name=name)
+    return TeleopLoopAdapter(loop)

@@ -1,0 +1,121 @@
+"""Assemble a console from command-line options: folders, models, loop, jobs, 3D view."""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+from smi_console.paths import default_home
+from smi_console.server.config import ServerConfig
+from smi_console.server.console import Console
+from smi_console.server.dataset import Dataset
+from smi_console.server.idle import IdleLoop
+from smi_console.server.jobs import TrainingJobs
+from smi_console.server.registry import ModelRegistry
+from smi_console.server.state import ConsoleState
+
+log = logging.getLogger(__name__)
+
+_PKG = Path(__file__).resolve().parents[1]
+# Where a model shipped with the package may live (first existing wins).
+SHIPPED_MODEL_CANDIDATES: tuple[Path, ...] = (
+    _PKG / "server" / "default_model",
+    _PKG / "default_model",
+    _PKG / "_default_model",
+    _PKG.parent / "models" / "default",
+)
+
+
+def shipped_model_dir() -> Path | None:
+    """The model that ships with the package, if this installation has one."""
+    for p in SHIPPED_MODEL_CANDIDATES:
+        if (p / "model.json").is_file():
+            return p
+    return None
+
+
+def _model_metrics(folder: Path) -> dict:
+    try:
+        return dict(json.loads((folder / "model.json").read_text()).get("metrics") or {})
+    except (OSError, ValueError):
+        return {}
+
+
+@dataclass(frozen=True)
+class ServeOptions:
+    """What ``smi-console serve`` was asked for.
+
+    Attributes:
+        config: host, ports, token, folders, rates.
+        model: a model folder to register and activate, or a registry version name.
+        simulate: run the simulated robot (off: an idle loop, for API work without physics).
+        support: patch support of the simulated robot.
+    """
+
+    config: ServerConfig = ServerConfig()
+    model: str | None = None
+    simulate: bool = True
+    support: str = "elastomer"
+
+
+def prepare_registry(models_dir: Path, model: str | None) -> ModelRegistry:
+    """The registry, seeded with the shipped model on first use and ``model`` activated."""
+    reg = ModelRegistry(models_dir)
+    if not reg.versions():
+        shipped = shipped_model_dir()
+        if shipped is not None:
+            entry = reg.add(shipped, copy=True, metrics=_model_metrics(shipped), note="shipped")
+            reg.activate(entry.version)
+    if model is not None:
+        p = Path(model)
+        if p.is_dir():
+            entry = reg.add(p, copy=True, metrics=_model_metrics(p), note=f"from {p}")
+            reg.activate(entry.version)
+        else:
+            reg.activate(model)  # a version name; raises listing the valid ones
+    return reg
+
+
+def build_console(opts: ServeOptions) -> Console:
+    """Everything ``smi-console serve`` runs, built but not started."""
+    cfg = opts.config
+    home = default_home()
+    data_dir = cfg.data_dir or home / "data"
+    models_dir = cfg.models_dir or home / "models"
+    registry = prepare_registry(Path(models_dir), opts.model)
+    banners: list[str] = []
+    active = registry.active()
+    model_dir = active.path if active is not None else None
+    if model_dir is None:
+        banners.append(
+            "Classifier disabled: no model yet. Record trajectories and retrain on the Train tab, "
+            "or start with --model DIR."
+        )
+    loop = None
+    if opts.simulate:
+        from smi_console.server.adapter import build_sim_loop
+
+        try:
+            loop = build_sim_loop(model_dir, support=opts.support)
+        except Exception as exc:
+            if model_dir is None:
+                raise
+            banners.append(f"Classifier disabled: model {active.version} did not load ({exc}).")
+            loop = build_sim_loop(None, support=opts.support)
+    if loop is None:
+        loop = IdleLoop(reason="simulation disabled")
+        banners.append("Simulation disabled (--no-sim): frames are empty.")
+    state = ConsoleState(cfg, loop, dataset=Dataset(data_dir), registry=registry, banners=banners)
+    state.jobs = TrainingJobs(
+        registry, on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
+    )
+    scene_view = None
+    if cfg.viser and hasattr(loop, "model"):
+        from smi_console.server.viser_scene import SceneView
+
+        scene_view = SceneView(
+            loop.model, loop, port=cfg.viser_port, pose_hz=cfg.pose_hz, heatmap_hz=cfg.heatmap_hz
+        )
+    return Console(state, scene_view=scene_view)
