@@ -34,11 +34,11 @@ class SupportConfig:
 
 
 # Soft closed-cell elastomer foam (Aeroflex-like EPDM), effective values for a 15 mm layer:
-# a 15 N press deflects ~2.5 mm, a 5 N sideways push ~2.5 mm, 0.45 N m tilts it ~4 degrees.
+# a 15 N press deflects it 2.5 mm, a 5 N sideways push 2.5 mm, 0.6 N m tilts it 4.3 degrees.
 ELASTOMER = SupportConfig(
     shear_stiffness=2000.0,
     normal_stiffness=6000.0,
-    tilt_stiffness=6.0,
+    tilt_stiffness=8.0,
     twist_stiffness=3.0,
     damping_ratio=0.15,
 )
