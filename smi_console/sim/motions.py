@@ -128,16 +128,20 @@ def _torque(direction: str) -> Program:
 
 
 def _grab_posture(close: float) -> Posture:
-    """Open hand (0) to fingertips on the upper cells and thumb on the lower ones (1)."""
-    flex = np.array([0.1, 0.1, 0.1, 0.1, 0.0]) + close * np.array([0.22, 0.22, 0.22, 0.22, 0.45])
-    curl = np.array([0.5, 0.5, 0.5, 0.5, 0.3]) + close * np.array([1.05, 1.05, 1.05, 1.05, 1.0])
-    return Posture(flex, curl, 1.8 + 0.5 * close)
+    """Open hand (0) to fingertips on the upper cells and thumb tip on the lower ones (1)."""
+    flex = np.array([0.2, 0.2, 0.2, 0.2, 0.2]) + close * np.array([0.3, 0.3, 0.3, 0.3, 0.65])
+    curl = np.array([0.4, 0.4, 0.4, 0.4, 0.3]) + close * np.array([0.65, 0.65, 0.65, 0.65, 0.65])
+    return Posture(flex, curl, 1.8 + 0.4 * close)
+
+
+_GRAB_Y = -0.0135  # palm centre: fingertips and thumb tip then land ~47 mm above/below the centre
+_GRAB_Z = 0.043  # palm height while gripping (just inside the proximity range)
 
 
 def _grab(direction: str) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
-        z = _approach(t, p, 0.035, 0.4)
+        z = _approach(t, p, _GRAB_Z, 0.4)
         close = smooth(t, 0.35, 0.35)
         act = smooth(t, 1.0, 0.5) * p.amplitude
         rot = _yaw(p)
@@ -148,7 +152,7 @@ def _grab(direction: str) -> Program:
             d = DIRECTIONS[direction]
             shift[:2] = 0.01 * act * d
             rot = rot + np.deg2rad(6.0) * act * np.array([-d[1], d[0], 0.0])
-        return HandCommand(_base(p, 0.0, -0.012, z) + shift, rot, _grab_posture(close), None)
+        return HandCommand(_base(p, 0.0, _GRAB_Y, z) + shift, rot, _grab_posture(close), None)
 
     return program
 
@@ -188,22 +192,24 @@ def _push(t: float, p: MotionParams) -> HandCommand:
     return HandCommand(_base(p, 0.0, 0.01, z), _yaw(p) + tilt, _HEEL, force)
 
 
-_HOOK = Posture(
-    np.array([0.55, 0.55, 0.55, 0.55, 0.9]), np.array([1.35, 1.35, 1.35, 1.35, 1.0]), 0.7
-)
+_HOOK = Posture(np.array([0.5, 0.5, 0.5, 0.5, -0.3]), np.array([1.05, 1.05, 1.05, 1.05, 0.0]), 0.2)
 
 
 def _pull(t: float, p: MotionParams) -> HandCommand:
-    """Fingertips hooked on the upper cells drag the patch down and out, repeatedly."""
+    """Fingertips hooked on the upper cells drag the patch down and out, repeatedly.
+
+    Position controlled: the finger servos set the hooking load, which falls as the hand
+    backs away from the patch while dragging.
+    """
     t = t * p.speed
     period = 1.3
-    k, u = divmod(max(t - 0.3, 0.0), period)
+    _, u = divmod(max(t - 0.3, 0.0), period)
     hook = smooth(u, 0.0, 0.25) * (1.0 - smooth(u, 1.0, 0.25))
     drag = smooth(u, 0.3, 0.7) * p.amplitude
-    z = 0.034 + 0.02 * (1.0 - hook) + 0.006 * drag if t > 0.3 else p.hover + 0.02
-    pos = _base(p, 0.0, -0.03 * drag, z)
-    force = 0.6 * p.force * (1.0 - 0.6 * drag) if hook > 0.95 and drag < 0.9 else None
-    return HandCommand(pos, _yaw(p), _HOOK, force)
+    depth = 0.004 * np.sqrt(p.force / 12.0)  # pressing harder = holding the hand lower
+    z = _GRAB_Z - depth + 0.02 * (1.0 - hook) + 0.008 * drag if t > 0.3 else p.hover + 0.02
+    pos = _base(p, 0.0, -0.019 - 0.03 * drag, z)
+    return HandCommand(pos, _yaw(p), _HOOK, None)
 
 
 def _no_touch(t: float, p: MotionParams) -> HandCommand:

@@ -22,10 +22,37 @@ import mujoco
 import numpy as np
 
 from smi_console.errors import ConfigError
-from smi_console.sim.hand import Hand, Posture
+from smi_console.sim import names
+from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
 from smi_console.sim.motions import HandCommand, get_motion, mirror_command, smooth
 from smi_console.sim.operators import MotionParams
 from smi_console.skin.frame import FRAME_WIDTH, Side
+
+
+def performer_scene(config, profile: HandProfile = HandProfile()):  # noqa: ANN001, ANN201
+    """A :class:`~smi_console.sim.scene.Scene` from ``config`` with the operator hand attached.
+
+    The hand is mirrored (a left hand) on a left-patch bench, so the left patch sees the
+    mirror image of what the right one sees.
+
+    Work-around: the patch model has bare plate between its 7 mm force pads (no cell
+    covers), and a fingertip landing in a gap would press on the plate, a load no sensor
+    reads (in a probe, grab lost 60-80 % of the fingertip force that way). Here the hand
+    does not collide with the plate: a fingertip in a gap rests on the edges of the
+    surrounding pads, whose load along the cell normal the readout measures, as a cell
+    cover would pass it on. Palms and lying fingers never reach the plate (the pads stand
+    1.5 mm above it).
+    """
+    from smi_console.sim.scene import Scene, build_spec
+
+    spec = build_spec(config)
+    for side in ("left", "right"):
+        plate = spec.geom(names.patch_plate(side))
+        if plate is not None:
+            plate.conaffinity = 0
+    mirror = config.kind == "bench" and config.side == "left"
+    attach_hand(spec, profile, mirror=mirror)
+    return Scene(config, spec)
 
 
 class SceneLike(Protocol):

@@ -1,0 +1,54 @@
+"""``smi-console generate``: simulate a labelled dataset into a store."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "generate",
+        help="simulate operators performing the 17 contact motions into a dataset store",
+        description=(
+            "Simulate labelled trajectories (375 frames at 100 Hz) on both patch geometries, "
+            "each starting mid-way through another motion (the paper's tricks 1 and 2). "
+            "Default: the paper's scale, 1038 trajectories balanced over the 17 classes, elastomer."
+        ),
+    )
+    p.add_argument("--out", required=True, help="dataset directory (created, or appended to)")
+    p.add_argument(
+        "--per-class", type=int, default=None, help="trajectories per class (default: 1038 in all)"
+    )
+    p.add_argument("--classes", default=None, help="comma-separated class slugs (default: all 17)")
+    p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
+    p.add_argument(
+        "--operators", default=None, help="comma-separated operator profiles (default: all)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="master seed (same seed, same data)")
+    p.add_argument(
+        "--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes"
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from smi_console.classes import parse_classes
+    from smi_console.data.generate import GenerateConfig, generate
+    from smi_console.sim.operators import parse_operators
+
+    config = GenerateConfig(
+        per_class=args.per_class,
+        classes=parse_classes(args.classes),
+        support=args.support,
+        operators=parse_operators(args.operators),
+        seed=args.seed,
+        workers=args.workers,
+    )
+    t0 = time.perf_counter()
+    ids = generate(config, args.out, progress=not args.no_progress)
+    dt = time.perf_counter() - t0
+    print(f"wrote {len(ids)} trajectories to {args.out} in {dt:.1f} s ({len(ids) / dt:.2f} traj/s)")
+    return 0

@@ -1,0 +1,240 @@
+"""Dataset generation: simulated operators perform the 17 motions on both patch geometries.
+
+Every trajectory is ``T = 375`` frames at 100 Hz of one patch, with one label:
+
+* **Trick 1** (both patches): trajectories alternate between the left and the right
+  patch geometry (bench scenes with ``side="left"``/``"right"``), each stored in the
+  mirrored cell order its readout produces, so one classifier serves both patches.
+* **Trick 2** (start mid-motion): a trajectory starts in the middle of a randomly chosen
+  *other* motion, then the target motion is performed; the label is the target, and the
+  metadata keeps ``onset_step`` and ``prior_label``.
+
+Each trajectory has its own seed derived from ``(seed, job index)``
+(:class:`numpy.random.SeedSequence`), and workers rebuild nothing that depends on which
+process runs a job, so a seed gives the same bytes for any number of workers.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS, parse_classes
+from smi_console.data.meta import SUPPORTS, Support, TrajectoryMeta
+from smi_console.errors import ConfigError, check_choice
+from smi_console.skin.frame import SIDES, TRAJECTORY_STEPS, Side
+
+PAPER_TOTAL = 1038  # trajectories in the paper's dataset (section II-D)
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """What to generate.
+
+    Attributes:
+        per_class: trajectories per class; ``None`` = the paper's 1038 in all, balanced
+            over the chosen classes (61 or 62 each for 17 classes).
+        classes: class slugs to generate.
+        support: patch support of every trajectory.
+        operators: operator profiles, used in turn within each class.
+        sides: patch geometries, used in turn within each class (trick 1).
+        prior_probability: share of trajectories that start mid-way through another
+            motion (trick 2); the paper does it for all.
+        seed: master seed.
+        workers: worker processes (1 = run in this process).
+        timestep: physics step (s).
+        steps: frames per trajectory.
+        warmup: unrecorded frames before frame 0 (lets a mid-motion start settle).
+    """
+
+    per_class: int | None = None
+    classes: tuple[str, ...] = CLASS_SLUGS
+    support: Support = "elastomer"
+    operators: tuple[str, ...] = ("alice", "bruno", "chen", "dana")
+    sides: tuple[Side, ...] = SIDES
+    prior_probability: float = 1.0
+    seed: int = 0
+    workers: int = 2
+    timestep: float = 0.001
+    steps: int = TRAJECTORY_STEPS
+    warmup: int = 40
+
+    def __post_init__(self) -> None:
+        from smi_console.sim.operators import get_operator
+
+        parse_classes(self.classes)
+        check_choice("support", self.support, SUPPORTS)
+        for side in self.sides:
+            check_choice("patch side", side, SIDES)
+        for op in self.operators:
+            get_operator(op)
+        if not self.classes or not self.operators or not self.sides:
+            raise ConfigError("give at least one class, one operator and one patch side")
+        if self.per_class is not None and self.per_class < 1:
+            raise ConfigError(
+                f"per_class must be >= 1 (or None for the paper's scale), got {self.per_class}"
+            )
+        if not 0.0 <= self.prior_probability <= 1.0:
+            raise ConfigError("prior_probability must lie in [0, 1]")
+        if self.workers < 1 or self.steps < 1 or self.warmup < 0:
+            raise ConfigError("workers and steps must be >= 1, warmup >= 0")
+
+    def class_counts(self) -> dict[str, int]:
+        """Trajectories per class: ``per_class`` each, or the paper's total balanced."""
+        n = len(self.classes)
+        if self.per_class is not None:
+            return {c: self.per_class for c in self.classes}
+        base, extra = divmod(PAPER_TOTAL, n)
+        return {c: base + (i < extra) for i, c in enumerate(self.classes)}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One trajectory to generate; everything else follows from ``seed``."""
+
+    index: int
+    label: str
+    side: Side
+    operator: str
+    seed: int
+
+
+def plan_jobs(config: GenerateConfig) -> list[Job]:
+    """The trajectories of ``config`` in generation (and storage) order.
+
+    Classes are interleaved (round-robin), so a partial run stays balanced; within a
+    class, sides and operators rotate so both are balanced too.
+    """
+    counts = config.class_counts()
+    jobs: list[Job] = []
+    root = np.random.SeedSequence(config.seed)
+    k = 0
+    for j in range(max(counts.values())):
+        for ci, label in enumerate(config.classes):
+            if j >= counts[label]:
+                continue
+            side = config.sides[j % len(config.sides)]
+            op = config.operators[(j // len(config.sides) + ci) % len(config.operators)]
+            seed = int(np.random.SeedSequence([root.entropy, k]).generate_state(1)[0])
+            jobs.append(Job(k, label, side, op, seed))
+            k += 1
+    return jobs
+
+
+_SCENES: dict[tuple, Any] = {}  # per process: (side, support, operator, timestep) -> Performer
+
+
+def _performer(side: Side, support: str, operator: str, timestep: float):  # noqa: ANN202
+    from smi_console.sim.operators import get_operator
+    from smi_console.sim.performer import Performer, performer_scene
+    from smi_console.sim.scene import SceneConfig
+
+    key = (side, support, operator, timestep)
+    if key not in _SCENES:
+        cfg = SceneConfig(kind="bench", support=support, side=side, timestep=timestep)  # type: ignore[arg-type]
+        scene = performer_scene(cfg, get_operator(operator).hand)
+        _SCENES[key] = Performer(scene, side)
+    return _SCENES[key]
+
+
+def run_job(job: Job, config: GenerateConfig) -> tuple[np.ndarray, TrajectoryMeta]:
+    """Simulate one trajectory: ``(steps, 301)`` float32 signals and their metadata."""
+    from smi_console.sim.motions import get_motion
+    from smi_console.sim.operators import get_operator
+    from smi_console.sim.performer import Schedule
+
+    rng = np.random.default_rng(job.seed)
+    op = get_operator(job.operator)
+    params = op.draw(rng)
+    prior, prior_params, prior_start, onset = None, None, 0.0, 0
+    if rng.uniform() < config.prior_probability:
+        others = [c for c in CLASS_SLUGS if c != job.label]
+        prior = others[int(rng.integers(len(others)))]
+        prior_params = op.draw(rng)
+        prior_start = float(rng.uniform(*get_motion(prior).middle))
+        onset = min(op.onset_steps(rng), config.steps - 1)
+    transition = float(rng.uniform(0.2, 0.4))
+    noise_seed = int(rng.integers(2**31))
+    schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
+    performer = _performer(job.side, config.support, job.operator, config.timestep)
+    performer.scene.reset(seed=noise_seed)
+    signals = performer.perform(schedule, rng, steps=config.steps, warmup=config.warmup)
+    meta = TrajectoryMeta(
+        label=job.label,
+        side=job.side,
+        support=config.support,
+        operator=job.operator,
+        source="sim",
+        seed=job.seed,
+        onset_step=onset if prior else 0,
+        prior_label=prior,
+        tags=("trick2",) if prior else (),
+        params={
+            **{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(params).items()},
+            "prior_start": prior_start,
+            "transition": transition,
+            "noise_seed": noise_seed,
+            "timestep": config.timestep,
+            "job": job.index,
+        },
+    )
+    return signals, meta
+
+
+def _run_indexed(args: tuple[Job, GenerateConfig]) -> tuple[np.ndarray, TrajectoryMeta]:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    return run_job(*args)
+
+
+def iter_generate(
+    config: GenerateConfig, jobs: Sequence[Job] | None = None
+) -> Iterator[tuple[np.ndarray, TrajectoryMeta]]:
+    """Yield ``(signals, meta)`` in job order, computed by ``config.workers`` processes."""
+    jobs = plan_jobs(config) if jobs is None else list(jobs)
+    if config.workers == 1 or len(jobs) <= 1:
+        for job in jobs:
+            yield run_job(job, config)
+        return
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")  # MuJoCo state never crosses a fork
+    with ctx.Pool(min(config.workers, len(jobs))) as pool:
+        yield from pool.imap(_run_indexed, [(j, config) for j in jobs], chunksize=1)
+
+
+def generate(
+    config: GenerateConfig,
+    out: str | os.PathLike[str],
+    *,
+    batch: int = 16,
+    progress: bool = True,
+) -> list[int]:
+    """Generate ``config`` into the store at ``out`` (created if needed); the new ids.
+
+    Trajectories are committed in batches of ``batch`` (each batch atomically), in job
+    order, so an interrupted run keeps every finished batch.
+    """
+    from tqdm import tqdm
+
+    from smi_console.data.store import Store
+
+    jobs = plan_jobs(config)
+    ids: list[int] = []
+    pending: list[tuple[np.ndarray, TrajectoryMeta]] = []
+    with Store.create(Path(out), exist_ok=True) as store:
+        bar = tqdm(total=len(jobs), unit="traj", disable=not progress, desc="generate")
+        for item in iter_generate(config, jobs):
+            pending.append(item)
+            bar.update(1)
+            if len(pending) >= batch:
+                ids += store.append_many(pending)
+                pending = []
+        if pending:
+            ids += store.append_many(pending)
+        bar.close()
+    return ids
