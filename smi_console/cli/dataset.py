@@ -55,6 +55,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parsers["export"].add_argument(
         "--no-deleted", action="store_true", help="leave soft-deleted trajectories out"
     )
+    parsers["export"].add_argument(
+        "--compress", action="store_true", help="deflate the signals (smaller, slower)"
+    )
     parsers["relabel"].add_argument("label", help="class slug")
     parsers["tag"].add_argument("tags", nargs="+", metavar="TAG")
     parsers["untag"].add_argument("tags", nargs="+", metavar="TAG")
@@ -87,7 +90,9 @@ def run(args: argparse.Namespace) -> int:
         elif action == "export":
             from smi_console.data.portable import export_dataset
 
-            s = export_dataset(store, args.out, include_deleted=not args.no_deleted)
+            s = export_dataset(
+                store, args.out, include_deleted=not args.no_deleted, compress=args.compress
+            )
             print(
                 f"exported {s.n_trajectories} trajectories to {s.path} ({s.n_bytes / 1e6:.1f} MB)"
             )

@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import sqlite3
 import time
 import zipfile
 import zlib
@@ -52,7 +53,11 @@ class ExportSummary(NamedTuple):
 
 
 def export_dataset(
-    store: Store, out: str | os.PathLike[str], *, include_deleted: bool = True
+    store: Store,
+    out: str | os.PathLike[str],
+    *,
+    include_deleted: bool = True,
+    compress: bool = False,
 ) -> ExportSummary:
     """Write every trajectory of ``store`` to the ``.npz`` file ``out`` (atomically).
 
@@ -60,23 +65,21 @@ def export_dataset(
         store: the store to export (a consistent snapshot is read).
         out: destination file; written to a temporary name, fsynced, then renamed.
         include_deleted: also export soft-deleted trajectories (with their flag).
+        compress: deflate ``signals.npy`` in the zip. Noisy float32 signals shrink only
+            ~10 % this way (measured) at several times the export time, so it is off by default.
     """
     out = Path(out)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     clause = "" if include_deleted else "WHERE deleted = 0"
     try:
-        with store._read("exporting") as conn, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:  # fmt: skip
+        with store._read("exporting") as conn:
             recs = select_records(conn, clause)
-            steps = np.asarray([r.steps for r in recs], np.int64)
-            with zf.open("signals.npy", "w", force_zip64=True) as fp:
-                header = {"descr": DTYPE.str, "fortran_order": False, "shape": (int(steps.sum()), FRAME_WIDTH)}  # fmt: skip
-                np.lib.format.write_array_header_2_0(fp, header)
-                for r in recs:
-                    fp.write(read_signals(conn, r, verify=True, where=str(store.path)).data)
-            _write_npy(zf, "steps.npy", steps)
-            _write_npy(zf, "labels.npy", np.asarray([r.label for r in recs], dtype=np.str_))
-            _write_npy(zf, "ids.npy", np.asarray([r.id for r in recs], np.int64))
-            zf.writestr("metadata.json", json.dumps(_metadata(store, recs), indent=1))
+            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+                _write_signals(zf, conn, recs, str(store.path), compress=compress)
+                _write_npy(zf, "steps.npy", np.asarray([r.steps for r in recs], np.int64))
+                _write_npy(zf, "labels.npy", np.asarray([r.label for r in recs], dtype=np.str_))
+                _write_npy(zf, "ids.npy", np.asarray([r.id for r in recs], np.int64))
+                zf.writestr("metadata.json", json.dumps(_metadata(store, recs), indent=1))
         fsync(tmp)
         os.replace(tmp, out)
         fsync(out.parent)
@@ -182,6 +185,26 @@ def _metadata(store: Store, recs: list[TrajectoryRecord]) -> dict[str, Any]:
             for r in recs
         ],
     }
+
+
+def _write_signals(
+    zf: zipfile.ZipFile,
+    conn: sqlite3.Connection,
+    recs: list[TrajectoryRecord],
+    where: str,
+    *,
+    compress: bool,
+) -> None:
+    """Stream every trajectory into one ``(sum T, 301)`` ``signals.npy`` member."""
+    info = zipfile.ZipInfo("signals.npy", time.localtime()[:6])
+    info.compress_type = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
+    shape = (sum(r.steps for r in recs), FRAME_WIDTH)
+    with zf.open(info, "w", force_zip64=True) as fp:
+        np.lib.format.write_array_header_2_0(
+            fp, {"descr": DTYPE.str, "fortran_order": False, "shape": shape}
+        )
+        for r in recs:
+            fp.write(read_signals(conn, r, verify=True, where=where).data)
 
 
 def _write_npy(zf: zipfile.ZipFile, name: str, arr: np.ndarray) -> None:

@@ -20,6 +20,9 @@ DB_NAME = "store.sqlite"
 CREATING_NAME = f".{DB_NAME}.creating"  # a store being created (renamed when complete)
 # Files SQLite itself keeps beside the database; anything else in the folder is an orphan.
 DB_COMPANIONS: tuple[str, ...] = (DB_NAME, f"{DB_NAME}-wal", f"{DB_NAME}-shm", f"{DB_NAME}-journal")
+# 64 KiB pages: a 450 KB signal blob spans 7 pages instead of 110, which made blob
+# reads ~10x and commits ~2x faster than the 4 KiB default in a measurement.
+PAGE_SIZE = 65536
 BUSY_TIMEOUT_S = 30.0  # how long a writer waits for another writer's transaction
 
 DDL: tuple[str, ...] = (
@@ -121,6 +124,7 @@ def initialise(directory: Path, info: dict[str, str]) -> None:
     tmp.unlink(missing_ok=True)
     conn = sqlite3.connect(tmp, isolation_level=None)
     try:
+        conn.execute(f"PRAGMA page_size = {PAGE_SIZE}")
         conn.execute("PRAGMA journal_mode = WAL")
         conn.execute("BEGIN")
         for stmt in DDL:

@@ -34,6 +34,19 @@ def test_export_then_import_is_loss_free(store, exported, tmp_path):
         assert copy.check().ok
 
 
+def test_a_compressed_export_round_trips_too_and_is_smaller(tmp_path):
+    t = np.linspace(0, 1, 375, dtype=np.float32)[:, None]
+    smooth = np.clip(0.5 + 0.4 * np.sin(6 * t + np.arange(301) / 50), 0, 1).astype(np.float32)
+    with Store.create(tmp_path / "a") as a:
+        a.append_many([(smooth, synthetic(k)[1]) for k in range(3)])
+        small = export_dataset(a, tmp_path / "small.npz", compress=True)
+        plain = export_dataset(a, tmp_path / "plain.npz")
+        assert small.n_bytes < plain.n_bytes
+        import_new_store(small.path, tmp_path / "b")
+        with Store.open(tmp_path / "b") as b:
+            assert b.data_hash() == a.data_hash() and b.check().ok
+
+
 def test_the_exported_file_is_a_plain_npz_without_pickle(store, exported):
     with np.load(exported, allow_pickle=False) as z:
         steps, signals, labels = z["steps"], z["signals"], z["labels"]
