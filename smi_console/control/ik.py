@@ -50,8 +50,12 @@ class IKConfig:
         limit_margin: distance kept from every joint limit (rad).
         collision_min_distance: closest allowed distance between checked geoms (m).
         collision_detection_distance: geoms farther apart than this are not constrained (m).
+        collision_gain: fraction of the gap beyond ``collision_min_distance`` a pair may
+            close in one step (mink 1.3 divides its bound by ``dt`` although the QP solves
+            for displacements, so the limit's gain is set to this times ``dt``).
         max_lead_m: largest distance the target may run ahead of the reached position (m).
         max_lead_rad: largest angle the target may run ahead of the reached orientation.
+        collision_avoidance: add the collision avoidance limit (off only to show its effect).
         rebuild_limits: rebuild the limits every call (the naive baseline of the benchmark).
     """
 
@@ -65,8 +69,10 @@ class IKConfig:
     limit_margin: float = 0.02
     collision_min_distance: float = 0.03
     collision_detection_distance: float = 0.12
+    collision_gain: float = 0.5
     max_lead_m: float = 0.03
     max_lead_rad: float = 0.25
+    collision_avoidance: bool = True
     rebuild_limits: bool = False
 
     def __post_init__(self) -> None:
@@ -137,28 +143,51 @@ class DualArmIK:
         self._site_ids = [
             mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_ee") for s in self.sides
         ]
-        self.pairs = self._collision_pairs()
-        self.limits = self._build_limits()
         self.failures = 0
         self.last_failure = ""
+        self.configuration.update(self.robot_q(robot_data.qpos).reshape(-1))
+        self.pairs = self._collision_pairs()
+        self.limits = self._build_limits()
         self.reset(robot_data.qpos)
         self.home_q = self.q.copy()
         self.posture.set_target(self.configuration.q)
 
     # -- setup -------------------------------------------------------------------------
     def _collision_pairs(self) -> list[tuple[list[str], list[str]]]:
-        arms = self.arms.arm_geoms
-        pairs: list[tuple[list[str], list[str]]] = []
-        # the distal half of each arm (forearm, wrist, hand) is what meets the other arm or
-        # the torso; the shoulder links are adjacent to the torso by construction
-        distal = {s: list(g[len(g) // 2 :]) for s, g in arms.items()}
+        """Geom pairs to keep apart: upper arm and beyond between the arms, forearm and
+        beyond against the torso/base; pairs already closer than the margin at the start
+        pose (neighbours by construction, e.g. a shoulder on its mount) are left out."""
+        arms = self.arms
+        model, data = self.model, self.configuration.data
+        gid = {
+            n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n)
+            for s in self.sides
+            for n in arms.arm_geoms[s]
+        }
+        gid.update(
+            {n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in arms.body_geoms}
+        )
+
+        def from_depth(side: str, depth: int) -> list[str]:
+            return [
+                n
+                for n, k in zip(arms.arm_geoms[side], arms.arm_geom_depth[side], strict=True)
+                if k >= depth
+            ]
+
+        candidates: list[tuple[str, str]] = []
         if len(self.sides) == 2:
             a, b = self.sides
-            if distal[a] and distal[b]:
-                pairs.append((distal[a], distal[b]))
+            candidates += [(x, y) for x in from_depth(a, 1) for y in from_depth(b, 1)]
         for s in self.sides:
-            if distal[s] and self.arms.body_geoms:
-                pairs.append((distal[s], list(self.arms.body_geoms)))
+            candidates += [(x, y) for x in from_depth(s, 2) for y in arms.body_geoms]
+        fromto = np.zeros(6)
+        keep_from = self.config.collision_min_distance + 0.01
+        pairs = []
+        for x, y in candidates:
+            d = mujoco.mj_geomDistance(model, data, gid[x], gid[y], keep_from, fromto)
+            if d >= keep_from:
+                pairs.append(([x], [y]))
         return pairs
 
     def _build_limits(self) -> list[mink.Limit]:
@@ -171,11 +200,12 @@ class DualArmIK:
             mink.ConfigurationLimit(self.model, min_distance_from_limits=cfg.limit_margin),
             mink.VelocityLimit(self.model, {n: cfg.max_joint_velocity for n in names}),
         ]
-        if self.pairs:
+        if self.pairs and cfg.collision_avoidance:
             limits.append(
                 mink.CollisionAvoidanceLimit(
                     self.model,
                     self.pairs,
+                    gain=cfg.collision_gain * 0.01,
                     minimum_distance_from_collisions=cfg.collision_min_distance,
                     collision_detection_distance=cfg.collision_detection_distance,
                 )
@@ -290,6 +320,9 @@ class DualArmIK:
             raise ConfigError(f"dt must be > 0 s, got {dt}")
         self._advance_targets(twists, dt)
         limits = self._build_limits() if self.config.rebuild_limits else self.limits
+        for lim in limits:
+            if isinstance(lim, mink.CollisionAvoidanceLimit):
+                lim.gain = self.config.collision_gain * dt
         ok, message = True, ""
         try:
             problem = mink.build_ik(

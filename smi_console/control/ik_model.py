@@ -39,8 +39,9 @@ class ArmModel:
         sides: the sides present, in order (their joints are consecutive in ``model``).
         robot_qpos_adr: ``(n_sides, 6)`` qpos addresses of the arm joints in the robot.
         robot_dof_adr: ``(n_sides, 6)`` dof addresses of the arm joints in the robot.
-        arm_geoms: per side, names of the collision geoms moving with that arm (the chain
-            and what hangs off it), ordered from shoulder to hand.
+        arm_geoms: per side, names of the solid geoms moving with that arm (the chain and
+            what hangs off it; joint-housing cylinders left out), shoulder to hand.
+        arm_geom_depth: per side, the chain index (0 = first link) each of those rides on.
         body_geoms: names of the geoms fixed to the base (torso, base, shoulders).
     """
 
@@ -49,6 +50,7 @@ class ArmModel:
     robot_qpos_adr: np.ndarray
     robot_dof_adr: np.ndarray
     arm_geoms: dict[str, tuple[str, ...]]
+    arm_geom_depth: dict[str, tuple[int, ...]]
     body_geoms: tuple[str, ...]
 
 
@@ -78,6 +80,7 @@ def _add_geom(
     pos: np.ndarray,
     quat: np.ndarray,
     name: str,
+    smooth: bool = False,
 ) -> None:
     gtype = int(model.geom_type[gid])
     if gtype == int(mujoco.mjtGeom.mjGEOM_PLANE) or gtype == int(mujoco.mjtGeom.mjGEOM_HFIELD):
@@ -89,6 +92,8 @@ def _add_geom(
         mujoco.mju_quat2Mat(rot, quat)
         pos = pos + rot.reshape(3, 3) @ centre
         gtype, size = int(mujoco.mjtGeom.mjGEOM_BOX), np.maximum(half, 1e-4)
+    if smooth and gtype == int(mujoco.mjtGeom.mjGEOM_BOX):
+        pos, quat, gtype, size = _box_capsule(pos, quat, size)
     spec_body.add_geom(
         name=name,
         type=mujoco.mjtGeom(gtype),
@@ -100,6 +105,29 @@ def _add_geom(
         density=0,
         rgba=model.geom_rgba[gid],
     )
+
+
+def _box_capsule(
+    pos: np.ndarray, quat: np.ndarray, half: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+    """A capsule along a box's longest axis with the radius of its second-longest.
+
+    Box-box distances jump between faces and edges, so the collision constraint's
+    linearisation fails near contact; capsule distances are smooth. The capsule covers the
+    box except at the corners of its cross-section.
+    """
+    order = np.argsort(half)[::-1]
+    radius = float(half[order[1]])
+    length = max(float(half[order[0]]) - radius, 0.0)
+    axis = np.zeros(3)
+    axis[order[0]] = 1.0
+    turn = np.empty(4)
+    mujoco.mju_quatZ2Vec(turn, axis)  # capsules lie along their local z
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, quat, turn)
+    if length <= 1e-6:
+        return pos, out, int(mujoco.mjtGeom.mjGEOM_SPHERE), np.array([radius, 0.0, 0.0])
+    return pos, out, int(mujoco.mjtGeom.mjGEOM_CAPSULE), np.array([radius, length, 0.0])
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> list[int]:
@@ -143,8 +171,8 @@ def _add_arm(
     data: mujoco.MjData,
     side: str,
     base_pose: tuple[np.ndarray, np.ndarray],
-) -> tuple[list[int], list[int], list[str]]:
-    """Copy one arm onto ``world``; returns its joint ids, its subtree and collision geoms."""
+) -> tuple[list[int], list[int], list[tuple[str, int]]]:
+    """Copy one arm onto ``world``; returns its joint ids, subtree and (geom, depth) pairs."""
     jids, chain, site = _arm_chain(model, side)
     subtree = _subtree(model, chain[0])
     root_pos, root_quat = _rel(base_pose, *_pose(data, int(model.body_parentid[chain[0]])))
@@ -169,7 +197,7 @@ def _add_arm(
                 range=model.jnt_range[j],
                 limited=mujoco.mjtLimited.mjLIMITED_TRUE,
             )
-    names: list[str] = []
+    names: list[tuple[str, int]] = []
     # chain bodies own their geoms; the rest of the subtree rides on its chain ancestor
     for b in subtree:
         anchor = b
@@ -179,9 +207,9 @@ def _add_arm(
         for g in range(model.body_geomadr[b], model.body_geomadr[b] + model.body_geomnum[b]):
             pos, quat = _rel(anchor_pose, data.geom_xpos[g], data.geom_xmat[g].reshape(3, 3))
             name = _name(model, mujoco.mjtObj.mjOBJ_GEOM, g, f"{side}_geom")
-            _add_geom(spec_of[anchor], model, g, pos=pos, quat=quat, name=name)
-            if model.geom_contype[g] or model.geom_conaffinity[g]:
-                names.append(name)  # the collision geoms stand for the arm
+            _add_geom(spec_of[anchor], model, g, pos=pos, quat=quat, name=name, smooth=True)
+            if model.geom_type[g] != mujoco.mjtGeom.mjGEOM_CYLINDER:
+                names.append((name, chain.index(anchor)))  # housings sit inside link ends
     ee = spec_of[int(model.site_bodyid[site])]
     ee.add_site(name=f"{side}_ee", pos=model.site_pos[site], quat=model.site_quat[site])
     return jids, subtree, names
@@ -213,14 +241,14 @@ def extract_arm_model(
     spec.compiler.degree = False
     qadr = np.zeros((len(sides), ARM_DOF), dtype=int)
     dadr = np.zeros((len(sides), ARM_DOF), dtype=int)
-    arm_geoms: dict[str, tuple[str, ...]] = {}
+    arm_geoms: dict[str, list[tuple[str, int]]] = {}
     in_arm: set[int] = set()
     for s, side in enumerate(sides):
         jids, subtree, names = _add_arm(spec.worldbody, model, data, side, base_pose)
         qadr[s] = model.jnt_qposadr[jids]
         dadr[s] = model.jnt_dofadr[jids]
         in_arm.update(subtree)
-        arm_geoms[side] = tuple(names)
+        arm_geoms[side] = names
     body_geoms: list[str] = []
     weld = model.body_weldid[base]
     for b in range(1, model.nbody):
@@ -243,6 +271,7 @@ def extract_arm_model(
         sides=tuple(sides),
         robot_qpos_adr=qadr,
         robot_dof_adr=dadr,
-        arm_geoms={s: tuple(n for n in v if n in present) for s, v in arm_geoms.items()},
+        arm_geoms={s: tuple(n for n, _ in v if n in present) for s, v in arm_geoms.items()},
+        arm_geom_depth={s: tuple(k for n, k in v if n in present) for s, v in arm_geoms.items()},
         body_geoms=tuple(n for n in body_geoms if n in present),
     )
