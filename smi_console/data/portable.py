@@ -16,6 +16,7 @@ file changes nothing.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import shutil
@@ -30,9 +31,9 @@ from typing import IO, Any, NamedTuple
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
-from smi_console.data.codec import DTYPE, signal_hash
+from smi_console.data.codec import DTYPE
 from smi_console.data.meta import TrajectoryMeta
-from smi_console.data.queries import insert, read_signals, select_records, validate_trajectory
+from smi_console.data.queries import insert, prepare, read_signals, select_records
 from smi_console.data.records import TrajectoryRecord
 from smi_console.data.schema import SCHEMA_VERSION, fsync
 from smi_console.data.store import Store
@@ -123,15 +124,13 @@ def import_dataset(
             for i, (rec, raw) in enumerate(zip(records, _signals(zf, file, entries), strict=True)):
                 if rec.deleted and not include_deleted:
                     continue
-                arr, values, tags = validate_trajectory(i, raw, rec.meta, store.steps)
-                if signal_hash(arr) != rec.signal_sha256:
+                row = prepare(i, raw, rec.meta, store.steps, store.codec)
+                if row.sha256 != rec.signal_sha256:
                     raise CorruptFileError(
                         f"{file}: trajectory {rec.id} does not match its SHA-256"
                     )
                 tid = rec.id if keep_ids else None
-                new_ids.append(
-                    insert(conn, store.codec, arr, values, tags, tid=tid, deleted=rec.deleted)
-                )
+                new_ids.append(insert(conn, row, tid=tid, deleted=rec.deleted))
     return new_ids
 
 
@@ -257,8 +256,8 @@ def _check_index_arrays(zf: zipfile.ZipFile, file: Path, entries: list[Any]) -> 
             "ids.npy": [e["id"] for e in entries],
         }
         for name, values in want.items():
-            with zf.open(name) as fp:
-                got = np.lib.format.read_array(fp, allow_pickle=False).tolist()
+            data = io.BytesIO(zf.read(name))  # reading it whole makes zipfile check the CRC
+            got = np.lib.format.read_array(data, allow_pickle=False).tolist()
             if got != values:
                 raise CorruptFileError(f"{file}: {name} disagrees with metadata.json")
     except (KeyError, TypeError) as exc:

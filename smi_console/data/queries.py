@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sqlite3
 from collections.abc import Iterable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -72,29 +73,23 @@ def read_signals(
     return arr
 
 
-def insert(
-    conn: sqlite3.Connection,
-    codec: str,
-    arr: np.ndarray,
-    values: tuple,
-    tags: tuple[str, ...],
-    *,
-    tid: int | None = None,
-    deleted: bool = False,
-) -> int:
-    """Insert one validated trajectory (row, signals, tags); returns its id."""
-    sha = signal_hash(arr)
-    cur = conn.execute(_INSERT, (tid, *values, int(deleted), arr.shape[0], arr.shape[1], sha))
-    new_id = int(cur.lastrowid)
-    conn.execute("INSERT INTO signals VALUES (?, ?, ?)", (new_id, codec, encode(arr, codec)))
-    conn.executemany("INSERT INTO tags VALUES (?, ?)", [(new_id, t) for t in tags])
-    return new_id
+class Prepared(NamedTuple):
+    """A validated, encoded trajectory ready to insert (built outside the transaction)."""
+
+    values: tuple  # meta columns, see :func:`smi_console.data.records.meta_values`
+    tags: tuple[str, ...]  # unique, in order
+    shape: tuple[int, int]  # (T, 301)
+    sha256: str  # signal hash
+    codec: str  # how ``blob`` is encoded
+    blob: bytes  # encoded signals
 
 
-def validate_trajectory(
-    index: int, signals: np.ndarray, meta: TrajectoryMeta, steps: int | None
-) -> tuple[np.ndarray, tuple, tuple[str, ...]]:
-    """Check one trajectory before it is written; returns what :func:`insert` takes.
+def prepare(
+    index: int, signals: np.ndarray, meta: TrajectoryMeta, steps: int | None, codec: str
+) -> Prepared:
+    """Validate and encode one trajectory before any write starts.
+
+    Encoding here, not inside the transaction, keeps the write lock short.
 
     Raises:
         ShapeError: signals are not ``(steps, 301)`` (``(T, 301)`` if ``steps`` is None).
@@ -106,4 +101,23 @@ def validate_trajectory(
     if arr.ndim != 2 or arr.shape[0] < 1 or (steps is not None and arr.shape[0] != steps):
         want = f"({steps}, {FRAME_WIDTH})" if steps else f"(T, {FRAME_WIDTH})"
         raise ShapeError(f"trajectory {index} signals: expected shape {want}, got {arr.shape}")
-    return np.ascontiguousarray(arr), values, tuple(dict.fromkeys(meta.tags))
+    arr = np.ascontiguousarray(arr)
+    return Prepared(
+        values,
+        tuple(dict.fromkeys(meta.tags)),
+        (int(arr.shape[0]), int(arr.shape[1])),
+        signal_hash(arr),
+        codec,
+        encode(arr, codec),  # type: ignore[arg-type]
+    )
+
+
+def insert(
+    conn: sqlite3.Connection, row: Prepared, *, tid: int | None = None, deleted: bool = False
+) -> int:
+    """Insert one prepared trajectory (row, signals, tags); returns its id."""
+    cur = conn.execute(_INSERT, (tid, *row.values, int(deleted), *row.shape, row.sha256))
+    new_id = int(cur.lastrowid)
+    conn.execute("INSERT INTO signals VALUES (?, ?, ?)", (new_id, row.codec, row.blob))
+    conn.executemany("INSERT INTO tags VALUES (?, ?)", [(new_id, t) for t in row.tags])
+    return new_id

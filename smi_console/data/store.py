@@ -31,11 +31,11 @@ from smi_console.data.connection import StoreConnection
 from smi_console.data.meta import PATCH_SIDES, SOURCES, SUPPORTS, TrajectoryMeta
 from smi_console.data.queries import (
     insert,
+    prepare,
     read_signals,
     records_by_id,
     select_records,
     unknown_id,
-    validate_trajectory,
 )
 from smi_console.data.records import (
     Arrays,
@@ -144,9 +144,9 @@ class Store(StoreConnection):
 
     def append_many(self, items: Iterable[tuple[np.ndarray, TrajectoryMeta]]) -> list[int]:
         """Store several trajectories in one transaction (all or none); returns their ids."""
-        rows = [validate_trajectory(i, s, m, self.steps) for i, (s, m) in enumerate(items)]
+        rows = [prepare(i, s, m, self.steps, self.codec) for i, (s, m) in enumerate(items)]
         with self._write("appending") as conn:
-            return [insert(conn, self.codec, *row) for row in rows]
+            return [insert(conn, row) for row in rows]
 
     def relabel(self, tid: int, label: str) -> None:
         """Give trajectory ``tid`` the class ``label`` (undoable)."""
