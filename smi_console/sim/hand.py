@@ -96,6 +96,7 @@ def _capsule(
     length: float,
     radius: float,
     mass: float,
+    *,
     start: np.ndarray | None = None,
 ) -> None:
     """A capsule along the body's +y axis from ``start`` (default: the body origin)."""
@@ -164,22 +165,35 @@ def attach_hand(
     hand.name = name
     hand.pos = park
     hand.gravcomp = 1.0
-    fj = hand.add_freejoint()
-    fj.name = f"{name}_free"
+    hand.add_freejoint().name = f"{name}_free"
     rp = profile.palm_thickness / 2
-    half_l, half_w = profile.palm_length / 2, profile.palm_width / 2
     palm = hand.add_geom()
     palm.name = f"{name}_palm"
     palm.type = mujoco.mjtGeom.mjGEOM_BOX
-    palm.size = np.array([half_w, half_l, rp])
+    palm.size = np.array([profile.palm_width / 2, profile.palm_length / 2, rp])
     palm.pos = np.array([0.0, 0.0, rp])
     palm.mass = profile.palm_mass
     _collides(palm)
+    joints = _add_fingers(hand, profile, sx, name) + _add_thumb(hand, profile, sx, name)
+    for jn in joints:
+        act = spec.add_actuator()
+        act.name = jn
+        act.target = jn
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.set_to_position(kp=profile.finger_kp, kv=0.03)
+        act.inheritrange = 1.0
+    _add_weld(spec, profile, name)
+    _extend_keys(spec, park, len(joints))
+
+
+def _add_fingers(hand: mujoco.MjsBody, profile: HandProfile, sx: float, name: str) -> list[str]:
+    """Four three-segment fingers along +y from the palm's far edge; their joint names."""
     joints: list[str] = []
-    rf = profile.finger_radius
+    rf, half_w = profile.finger_radius, profile.palm_width / 2
+    root_y = profile.palm_length / 2 - profile.palm_thickness / 4
     for f, length in enumerate(profile.finger_lengths):
         x = sx * (-(half_w - rf) + f * 2 * (half_w - rf) / 3)
-        parent, pos = hand, np.array([x, half_l - rp / 2, rf])
+        parent, pos = hand, np.array([x, root_y, rf])
         for k, share in enumerate(_SEGMENTS):
             seg = parent.add_body()
             seg.name = f"{name}_{FINGERS[f]}{k}"
@@ -191,6 +205,12 @@ def attach_hand(
             seg_len = share * length
             _capsule(seg, f"{name}_{FINGERS[f]}{k}_geom", seg_len, rf * (1.0 - 0.07 * k), 0.012)
             parent, pos = seg, np.array([0.0, seg_len, 0.0])
+    return joints
+
+
+def _add_thumb(hand: mujoco.MjsBody, profile: HandProfile, sx: float, name: str) -> list[str]:
+    """The thumb: a swing joint about the palm normal, then two flexing segments."""
+    rf, half_w = profile.finger_radius, profile.palm_width / 2
     rest = np.array([-sx * np.sin(_THUMB_REST_ANGLE), np.cos(_THUMB_REST_ANGLE), 0.0])
     base = hand.add_body()
     base.name = f"{name}_thumb_base"
@@ -201,7 +221,7 @@ def attach_hand(
     base.mass = 0.005
     base.inertia = np.full(3, 2e-7)
     _hinge(base, f"{name}_thumb_abd", np.array([0.0, 0.0, sx]), -0.3, 2.3)
-    joints.append(f"{name}_thumb_abd")
+    joints = [f"{name}_thumb_abd"]
     parent, pos = base, np.zeros(3)
     for k, share in enumerate(_THUMB_SEGMENTS):
         seg = parent.add_body()
@@ -213,13 +233,11 @@ def attach_hand(
         seg_len = share * profile.thumb_length
         _capsule(seg, f"{name}_thumb{k}_geom", seg_len, rf, 0.015)
         parent, pos = seg, np.array([0.0, seg_len, 0.0])
-    for jn in joints:
-        act = spec.add_actuator()
-        act.name = jn
-        act.target = jn
-        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_position(kp=profile.finger_kp, kv=0.03)
-        act.inheritrange = 1.0
+    return joints
+
+
+def _add_weld(spec: mujoco.MjSpec, profile: HandProfile, name: str) -> None:
+    """The soft weld that pulls the hand toward its mocap target."""
     weld = spec.add_equality()
     weld.name = f"{name}_weld"
     weld.type = mujoco.mjtEq.mjEQ_WELD
@@ -232,7 +250,6 @@ def attach_hand(
     weld.data = data
     weld.solref = np.array([profile.weld_timeconst, 1.0])
     weld.solimp = np.array([0.9, 0.95, 0.001, 0.5, 2.0])
-    _extend_keys(spec, park, len(joints))
 
 
 def _extend_keys(spec: mujoco.MjSpec, park: np.ndarray, n_joints: int) -> None:

@@ -93,6 +93,12 @@ def _base(p: MotionParams, dx: float = 0.0, dy: float = 0.0, z: float = 0.0) -> 
     return np.array([p.offset[0] + dx, p.offset[1] + dy, z])
 
 
+def _edge_base(p: MotionParams, dy: float, z: float) -> np.ndarray:
+    """Placement of a hand that grips near the upper/lower edges: the edges are felt, so the
+    habitual offset matters less across the patch (y) than along it (x)."""
+    return np.array([p.offset[0], 0.3 * p.offset[1] + dy, z])
+
+
 def _yaw(p: MotionParams, extra: float = 0.0) -> np.ndarray:
     return np.array([0.0, 0.0, p.yaw + extra])
 
@@ -152,7 +158,7 @@ def _grab(direction: str) -> Program:
             d = DIRECTIONS[direction]
             shift[:2] = 0.01 * act * d
             rot = rot + np.deg2rad(6.0) * act * np.array([-d[1], d[0], 0.0])
-        return HandCommand(_base(p, 0.0, _GRAB_Y, z) + shift, rot, _grab_posture(close), None)
+        return HandCommand(_edge_base(p, _GRAB_Y, z) + shift, rot, _grab_posture(close), None)
 
     return program
 
@@ -208,7 +214,7 @@ def _pull(t: float, p: MotionParams) -> HandCommand:
     drag = smooth(u, 0.3, 0.7) * p.amplitude
     depth = 0.004 * np.sqrt(p.force / 12.0)  # pressing harder = holding the hand lower
     z = _GRAB_Z - depth + 0.02 * (1.0 - hook) + 0.008 * drag if t > 0.3 else p.hover + 0.02
-    pos = _base(p, 0.0, -0.019 - 0.03 * drag, z)
+    pos = _edge_base(p, -0.019 - 0.03 * drag, z)
     return HandCommand(pos, _yaw(p), _HOOK, None)
 
 

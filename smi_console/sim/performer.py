@@ -22,7 +22,6 @@ import mujoco
 import numpy as np
 
 from smi_console.errors import ConfigError
-from smi_console.sim import names
 from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
 from smi_console.sim.motions import HandCommand, get_motion, mirror_command, smooth
 from smi_console.sim.operators import MotionParams
@@ -35,24 +34,22 @@ def performer_scene(config, profile: HandProfile = HandProfile()):  # noqa: ANN0
     The hand is mirrored (a left hand) on a left-patch bench, so the left patch sees the
     mirror image of what the right one sees.
 
-    Work-around: the patch model has bare plate between its 7 mm force pads (no cell
-    covers), and a fingertip landing in a gap would press on the plate, a load no sensor
-    reads (in a probe, grab lost 60-80 % of the fingertip force that way). Here the hand
-    does not collide with the plate: a fingertip in a gap rests on the edges of the
-    surrounding pads, whose load along the cell normal the readout measures, as a cell
-    cover would pass it on. Palms and lying fingers never reach the plate (the pads stand
-    1.5 mm above it).
+    Fingertips that land between the 7 mm force pads rest partly on the bare plate,
+    whose load no sensor reads (the patch model has no cell covers); the force loop then
+    presses until the pads carry the target force, as an operator watching the response
+    would.
     """
     from smi_console.sim.scene import Scene, build_spec
 
     spec = build_spec(config)
-    for side in ("left", "right"):
-        plate = spec.geom(names.patch_plate(side))
-        if plate is not None:
-            plate.conaffinity = 0
     mirror = config.kind == "bench" and config.side == "left"
     attach_hand(spec, profile, mirror=mirror)
     return Scene(config, spec)
+
+
+# Share of the tremor along the patch normal: force tremor while pressing is a few percent
+# of the force, while the hand's in-plane jitter is larger.
+_NORMAL_TREMOR = 0.2
 
 
 class SceneLike(Protocol):
@@ -71,7 +68,7 @@ class SceneLike(Protocol):
 class ForceLoop:
     """Integral force controller on the pressing depth of the hand's target."""
 
-    gain: float = 0.012  # depth rate per newton of force error (m / (N s))
+    gain: float = 0.02  # depth rate per newton of force error (m / (N s))
     stiffness_guess: float = 2500.0  # N/m, only to pre-load the depth at a warm start
     max_depth: float = 0.05  # m, the target never goes deeper below the surface
     release: float = 0.85  # per-frame decay of the depth when force control is off
@@ -158,6 +155,10 @@ class Performer:
         self.hand = hand or Hand(scene.model)
         self.loop = force_loop
         self._state = _State()
+        self._force_now = (np.nan, np.nan)
+        #: ``(steps, 2)`` per recorded frame of the last run: the force-loop target and the
+        #: force it measured before that frame (N); NaN while not force controlled.
+        self.force_log = np.zeros((0, 2))
 
     def command_at(self, schedule: Schedule, frame: int, state: _State) -> HandCommand:
         """The canonical command of ``schedule`` at ``frame`` (negative: warm-up)."""
@@ -204,15 +205,18 @@ class Performer:
             state.depth = first[2].force / self.loop.stiffness_guess
         mujoco.mj_forward(scene.model, data)
         out = np.empty((steps, FRAME_WIDTH), np.float32)
+        self.force_log = np.full((steps, 2), np.nan)
         for k in range(-warmup, steps):
             cmd = self.command_at(schedule, k, state)
             t = k / 100.0
             jitter = p.tremor * np.sin(2 * np.pi * freqs[:, 0] * t + phases[:, 0]) * np.sqrt(2)
             jitter += 0.5 * p.tremor * np.sin(2 * np.pi * slow[:, 0] * t + 2 * phases[:, 0])
+            jitter[2] *= _NORMAL_TREMOR
             self._apply(cmd, jitter)
             frames = scene.step_frame()
             if k >= 0:
                 out[k] = frames[self.side]
+                self.force_log[k] = self._force_now
         return out
 
     def _world(self, cmd: HandCommand) -> tuple[np.ndarray, np.ndarray, HandCommand]:
@@ -229,11 +233,14 @@ class Performer:
         st = self._state
         self._last_applied = cmd
         if cmd.force is not None:
-            err = cmd.force - self.measured_force()
+            measured = self.measured_force()
+            self._force_now = (cmd.force, measured)
+            err = cmd.force - measured
             st.depth = float(
                 np.clip(st.depth + self.loop.gain * err * 0.01, -0.01, self.loop.max_depth)
             )
         else:
+            self._force_now = (np.nan, np.nan)
             st.depth *= self.loop.release
         shifted = cmd.pos + jitter - np.array([0.0, 0.0, st.depth])
         pos, quat, local = self._world(HandCommand(shifted, cmd.rotvec, cmd.posture, cmd.force))
