@@ -27,7 +27,7 @@ Codec = Literal["shuffle-zlib", "raw"]
 CODECS: tuple[Codec, ...] = ("shuffle-zlib", "raw")
 DTYPE = np.dtype("<f4")
 _ZLIB_LEVEL = 1  # level 1 is ~2x faster than 6 and only ~3 % larger on skin frames
-_PROBE = 8192  # bytes of a plane deflated to decide whether the whole plane is worth it
+_PROBE_SLICES, _PROBE_BYTES = 8, 1024  # evenly spaced samples deflated to judge a plane
 _WORTH_IT = 0.9  # deflate a plane only if the probe shrinks below this fraction
 _HEADER = struct.Struct("<BI")
 _STORED, _ZLIB = 0, 1
@@ -52,7 +52,7 @@ def encode(signals: np.ndarray, codec: Codec = "shuffle-zlib") -> bytes:
     headers, payloads = [], []
     for plane in planes:
         data = plane.tobytes()
-        probe = data[:_PROBE]
+        probe = _probe(data)
         method = _STORED
         if len(zlib.compress(probe, _ZLIB_LEVEL)) < _WORTH_IT * len(probe):
             packed = zlib.compress(data, _ZLIB_LEVEL)
@@ -61,6 +61,14 @@ def encode(signals: np.ndarray, codec: Codec = "shuffle-zlib") -> bytes:
         headers.append(_HEADER.pack(method, len(data)))
         payloads.append(data)
     return b"".join(headers + payloads)
+
+
+def _probe(data: bytes) -> bytes:
+    """Evenly spaced slices of a plane: a cheap sample of how well all of it deflates."""
+    if len(data) <= _PROBE_SLICES * _PROBE_BYTES:
+        return data
+    step = (len(data) - _PROBE_BYTES) // (_PROBE_SLICES - 1)
+    return b"".join(data[i * step : i * step + _PROBE_BYTES] for i in range(_PROBE_SLICES))
 
 
 def decode(blob: bytes, codec: str, shape: tuple[int, int], *, what: str = "signals") -> np.ndarray:

@@ -90,3 +90,22 @@ def test_readers_see_consistent_growing_snapshots_while_a_writer_appends(tmp_pat
         assert counts[-1] == n
         assert len(set(counts)) >= 2  # it read while the writer was still appending
     assert _assert_intact(directory, {}, {}) == n
+
+
+def test_two_writer_processes_appending_at_once_both_succeed(tmp_path):
+    directory = tmp_path / "store"
+    Store.create(directory).close()
+    writers = [_start("append", str(directory), str(seed), "8") for seed in (0, 500)]
+    for w in writers:
+        assert w.wait(timeout=120) == 0, w.stderr.read()
+    with Store.open(directory) as store:
+        seeds = sorted(r.meta.seed for r in store.records())
+        assert seeds == [*range(8), *range(500, 508)] and store.check().ok
+
+
+def test_a_store_whose_creation_was_interrupted_can_be_created_again(tmp_path):
+    directory = tmp_path / "store"
+    directory.mkdir()
+    (directory / ".store.sqlite.creating").write_bytes(b"half-written")
+    with Store.create(directory) as store:
+        assert len(store) == 0 and store.check().ok
