@@ -25,7 +25,7 @@ class PalmConfig:
 
     half_size: tuple[float, float, float] = (0.045, 0.05, 0.01)  # box half sizes (m), z = thickness
     mass: float = 0.4  # kg
-    fingers: bool = False  # add four finger capsules (a hand-sized object, more contacts)
+    fingers: bool = False  # add four 7 cm finger capsules along +x (a hand-sized object)
     friction: float = 1.0  # sliding friction with the pads (skin on silicone ~ 1)
     condim: int = 3  # contact dimensionality (3: sliding friction)
     linear_damping: float = 20.0  # N s/m, velocity feedback of the driver
@@ -84,12 +84,12 @@ def add_palm(
     )
     if config.fingers:
         r = 0.8 * hz
-        for k in range(4):
-            fx = -hx + (k + 0.5) * 2 * hx / 4
+        for k in range(4):  # fingers point along +x, flat on the surface like the palm
+            fy = -hy + (k + 0.5) * 2 * hy / 4
             body.add_geom(
                 name=f"{name}_finger{k}",
                 type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-                fromto=[fx, hy, -hz + r, fx, hy + 0.07, -hz + r],
+                fromto=[hx, fy, -hz + r, hx + 0.07, fy, -hz + r],
                 size=[r, 0, 0],
                 mass=config.mass / n_geoms,
                 **common,

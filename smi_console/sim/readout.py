@@ -107,6 +107,7 @@ class SkinReadout:
         own = model.geom_bodyid == self.body_id
         plane = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
         self._ray_geoms = np.flatnonzero(~own & ~plane)
+        self._ray_geoms = self._drop_fixed_far_geoms(model)
         self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._geomid = np.zeros(1, dtype=np.int32)
         self._buf = np.zeros((_WINDOW, 9))
@@ -174,6 +175,32 @@ class SkinReadout:
             f[sel, 2] = friction[sel, 1] * (edges[:, 2] - edges[:, 3])
         return f
 
+    def _drop_fixed_far_geoms(self, model: mujoco.MjModel) -> np.ndarray:
+        """Ray candidates without the geoms fixed to the mount that can never come near."""
+        mount = _require(model, mujoco.mjtObj.mjOBJ_BODY, names.patch_mount(self.side))
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        g = self._ray_geoms
+        fixed = model.body_weldid[model.geom_bodyid[g]] == model.body_weldid[mount]
+        c, h = self._boxes_in_patch_frame(data, g)
+        margin = 0.01  # the patch moves a few millimetres on its support
+        near_z = (c[:, 2] + h[:, 2] > -RAY_START_DEPTH_M - margin) & (c[:, 2] - h[:, 2] < 0.1)
+        cover = np.abs(self._r[:, None, :2] - c[None, :, :2]) <= h[None, :, :2] + margin
+        near = near_z & np.any(cover[..., 0] & cover[..., 1], axis=0)
+        return g[~fixed | near]
+
+    def _boxes_in_patch_frame(
+        self, data: mujoco.MjData, g: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Centres and half sizes ``(n, 3)`` of geoms' bounding boxes in the patch frame."""
+        rot = data.site_xmat[self.site_id].reshape(3, 3)
+        origin = data.site_xpos[self.site_id]
+        rel_rot = np.einsum("ji,gjk->gik", rot, data.geom_xmat[g].reshape(-1, 3, 3))
+        aabb = self.model.geom_aabb[g]  # in the geom frame: centre offset (3), half sizes (3)
+        c = (data.geom_xpos[g] - origin) @ rot + np.einsum("gik,gk->gi", rel_rot, aabb[:, :3])
+        h = np.einsum("gik,gk->gi", np.abs(rel_rot), aabb[:, 3:])
+        return c, h
+
     def distances(self, data: mujoco.MjData) -> np.ndarray:
         """``(43,)`` distance from each cell centre to the first geom along its normal (m).
 
@@ -193,11 +220,7 @@ class SkinReadout:
         if len(g) == 0:
             return out
         # ... bounding box in the patch frame (centre c, half sizes h) ...
-        gmat = data.geom_xmat[g].reshape(-1, 3, 3)
-        rel_rot = np.einsum("ji,gjk->gik", rot, gmat)  # geom axes in the patch frame
-        aabb = m.geom_aabb[g]  # in the geom frame: centre offset (3), half sizes (3)
-        c = (data.geom_xpos[g] - origin) @ rot + np.einsum("gik,gk->gi", rel_rot, aabb[:, :3])
-        h = np.einsum("gik,gk->gi", np.abs(rel_rot), aabb[:, 3:])
+        c, h = self._boxes_in_patch_frame(data, g)
         # ... must reach into the slab in front of the patch ...
         near = (c[:, 2] + h[:, 2] > -RAY_START_DEPTH_M) & (c[:, 2] - h[:, 2] < reach)
         if not np.any(near):

@@ -88,6 +88,8 @@ def normalise_proximity(distance_m: np.ndarray, cfg: FirmwareConfig) -> np.ndarr
     """
     d = np.asarray(distance_m, dtype=np.float64)
     seen = np.isfinite(d) & (d >= -1e-3)  # rays report -1 when they hit nothing
+    if not seen.any():
+        return np.zeros(d.shape)
     d = np.clip(np.where(seen, d, cfg.prox_range_m), 0.0, cfg.prox_range_m)
     d0, r = cfg.prox_offset_m, cfg.prox_range_m
     s, s0, sr = 1.0 / (d + d0) ** 2, 1.0 / d0**2, 1.0 / (r + d0) ** 2
