@@ -118,7 +118,7 @@ def plan_jobs(config: GenerateConfig) -> list[Job]:
         for ci, label in enumerate(config.classes):
             if j >= counts[label]:
                 continue
-            side = config.sides[j % len(config.sides)]
+            side = config.sides[(j + ci) % len(config.sides)]
             op = config.operators[(j // len(config.sides) + ci) % len(config.operators)]
             seed = int(np.random.SeedSequence([root.entropy, k]).generate_state(1)[0])
             jobs.append(Job(k, label, side, op, seed))

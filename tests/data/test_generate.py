@@ -1,0 +1,106 @@
+"""Dataset generation: balanced plans, per-trajectory seeds, determinism, tricks 1 and 2, the CLI."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.cli import main
+from smi_console.data.generate import GenerateConfig, iter_generate, plan_jobs, run_job
+from smi_console.data.store import Store
+from smi_console.errors import ConfigError, UnknownNameError
+
+SHORT = GenerateConfig(steps=90, warmup=20, workers=1)
+
+
+def test_default_is_the_papers_1038_trajectories_balanced_over_17_classes():
+    config = GenerateConfig()
+    counts = config.class_counts()
+    assert sum(counts.values()) == 1038 and set(counts.values()) == {61, 62}
+    jobs = plan_jobs(config)
+    assert len(jobs) == 1038 and len({j.seed for j in jobs}) == 1038
+    assert Counter(j.side for j in jobs) == {"left": 519, "right": 519}
+    per_op = Counter(j.operator for j in jobs)
+    assert max(per_op.values()) - min(per_op.values()) <= 17
+    assert [j.label for j in jobs[:17]] == list(CLASS_SLUGS)  # classes interleaved
+
+
+def test_config_rejects_unknown_names_and_bad_counts():
+    with pytest.raises(UnknownNameError):
+        GenerateConfig(classes=("push", "wave"))
+    with pytest.raises(UnknownNameError):
+        GenerateConfig(operators=("zed",))
+    with pytest.raises(ConfigError):
+        GenerateConfig(per_class=0)
+
+
+def test_same_job_gives_the_same_bytes_and_another_seed_does_not():
+    job = plan_jobs(replace(SHORT, classes=("torque-clock",), per_class=1))[0]
+    a, meta_a = run_job(job, SHORT)
+    b, meta_b = run_job(job, SHORT)
+    assert a.shape == (90, 301) and a.dtype == np.float32
+    assert a.tobytes() == b.tobytes()
+    assert {**meta_a.params} == {**meta_b.params} and meta_a.prior_label == meta_b.prior_label
+    other, _ = run_job(replace(job, seed=job.seed + 1), SHORT)
+    assert other.tobytes() != a.tobytes()
+
+
+def test_worker_count_does_not_change_the_data():
+    config = replace(SHORT, classes=("push", "grab-left", "no-touch"), per_class=1)
+    one = [x for x, _ in iter_generate(config)]
+    two = [x for x, _ in iter_generate(replace(config, workers=2))]
+    assert [x.tobytes() for x in one] == [x.tobytes() for x in two]
+
+
+def test_trick_two_records_the_prior_motion_and_its_onset():
+    config = replace(SHORT, classes=("touch-inside",), per_class=2, operators=("chen",))
+    for x, meta in iter_generate(config):
+        assert meta.prior_label in CLASS_SLUGS and meta.prior_label != meta.label
+        assert 20 <= meta.onset_step <= 80  # chen's onset range, 0.2-0.8 s
+        assert "trick2" in meta.tags
+    x, meta = next(iter_generate(replace(config, prior_probability=0.0, per_class=1)))
+    assert meta.prior_label is None and meta.onset_step == 0
+
+
+def test_trick_one_alternates_the_patch_and_keeps_the_mirrored_order():
+    config = replace(SHORT, classes=("torque-left",), per_class=2)
+    sides = [meta.side for _, meta in iter_generate(config)]
+    assert sorted(sides) == ["left", "right"]
+
+
+def test_generate_cli_writes_a_store_and_the_same_seed_gives_the_same_data(tmp_path):
+    hashes = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        code = main(
+            [
+                "generate",
+                "--out",
+                str(out),
+                "--per-class",
+                "1",
+                "--classes",
+                "push,no-touch",
+                "--operators",
+                "bruno",
+                "--seed",
+                "4",
+                "--workers",
+                "1",
+                "--no-progress",
+            ]
+        )
+        assert code == 0
+        with Store.open(out, readonly=True) as store:
+            X, y, recs = store.arrays()
+            assert X.shape == (2, 375, 301) and X.min() >= 0.0 and X.max() <= 1.0
+            assert sorted(r.label for r in recs) == ["no-touch", "push"]
+            assert {r.meta.operator for r in recs} == {"bruno"}
+            assert {r.meta.source for r in recs} == {"sim"}
+            hashes.append(store.data_hash())
+    assert hashes[0] == hashes[1]
+    assert main(["generate", "--out", str(tmp_path / "c"), "--classes", "wave"]) == 2
