@@ -30,7 +30,11 @@ def dataset_info(store: Store, *, ranges: bool = True) -> dict[str, Any]:
         "schema_version": SCHEMA_VERSION,
         "n_trajectories": len(recs),
         "n_deleted": len(store.records(include_deleted=True)) - len(recs),
-        "shape": [len(recs), steps[0] if len(steps) == 1 else None, FRAME_WIDTH],
+        "shape": [
+            len(recs),
+            steps[0] if len(steps) == 1 else (None if steps else store.steps),
+            FRAME_WIDTH,
+        ],
         "counts": {by: store.counts(by) for by in COUNT_BY},
         "data_hash": store.data_hash(),
         "bytes": sum(
