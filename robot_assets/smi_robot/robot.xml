@@ -85,16 +85,16 @@
             <joint name="right_joint1" axis="0 0 1" range="-2.8 2.8" class="arm_medium"/>
             <geom class="visual" type="cylinder" size="0.045 0.03" pos="0 0 0.03" rgba="0.8 0.15 0.1 1"/>
             <body name="right_link2" pos="0 0 0.07" gravcomp="1">
-              <inertial pos="0.12 0 0" mass="1.1" diaginertia="0.001 0.009 0.009"/>
+              <inertial pos="0.11 0 0" mass="1.05" diaginertia="0.001 0.009 0.009"/>
               <joint name="right_joint2" axis="0 1 0" range="-2.0 2.0" class="arm_big"/>
               <geom class="visual" type="cylinder" size="0.045 0.035" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
-              <geom class="visual" type="capsule" size="0.025" fromto="0.04 0 0 0.27 0 0" rgba="0.75 0.75 0.78 1"/>
-              <body name="right_link3" pos="0.27 0 0" gravcomp="1">
-                <inertial pos="0.11 0 0" mass="0.8" diaginertia="0.0006 0.006 0.006"/>
+              <geom class="visual" type="capsule" size="0.025" fromto="0.04 0 0 0.25 0 0" rgba="0.75 0.75 0.78 1"/>
+              <body name="right_link3" pos="0.25 0 0" gravcomp="1">
+                <inertial pos="0.10 0 0" mass="0.75" diaginertia="0.0006 0.006 0.006"/>
                 <joint name="right_joint3" axis="0 1 0" range="-2.6 2.6" class="arm_medium"/>
                 <geom class="visual" type="cylinder" size="0.04 0.03" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
-                <geom class="visual" type="capsule" size="0.022" fromto="0.035 0 0 0.25 0 0" rgba="0.75 0.75 0.78 1"/>
-                <body name="right_link4" pos="0.25 0 0" gravcomp="1">
+                <geom class="visual" type="capsule" size="0.022" fromto="0.035 0 0 0.23 0 0" rgba="0.75 0.75 0.78 1"/>
+                <body name="right_link4" pos="0.23 0 0" gravcomp="1">
                   <inertial pos="0.03 0 0" mass="0.35" diaginertia="0.0003 0.0003 0.0003"/>
                   <joint name="right_joint4" axis="0 1 0" range="-2.0 2.0" class="arm_small"/>
                   <geom class="visual" type="cylinder" size="0.032 0.025" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
@@ -131,16 +131,16 @@
             <joint name="left_joint1" axis="0 0 1" range="-2.8 2.8" class="arm_medium"/>
             <geom class="visual" type="cylinder" size="0.045 0.03" pos="0 0 0.03" rgba="0.8 0.15 0.1 1"/>
             <body name="left_link2" pos="0 0 0.07" gravcomp="1">
-              <inertial pos="0.12 0 0" mass="1.1" diaginertia="0.001 0.009 0.009"/>
+              <inertial pos="0.11 0 0" mass="1.05" diaginertia="0.001 0.009 0.009"/>
               <joint name="left_joint2" axis="0 1 0" range="-2.0 2.0" class="arm_big"/>
               <geom class="visual" type="cylinder" size="0.045 0.035" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
-              <geom class="visual" type="capsule" size="0.025" fromto="0.04 0 0 0.27 0 0" rgba="0.75 0.75 0.78 1"/>
-              <body name="left_link3" pos="0.27 0 0" gravcomp="1">
-                <inertial pos="0.11 0 0" mass="0.8" diaginertia="0.0006 0.006 0.006"/>
+              <geom class="visual" type="capsule" size="0.025" fromto="0.04 0 0 0.25 0 0" rgba="0.75 0.75 0.78 1"/>
+              <body name="left_link3" pos="0.25 0 0" gravcomp="1">
+                <inertial pos="0.10 0 0" mass="0.75" diaginertia="0.0006 0.006 0.006"/>
                 <joint name="left_joint3" axis="0 1 0" range="-2.6 2.6" class="arm_medium"/>
                 <geom class="visual" type="cylinder" size="0.04 0.03" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
-                <geom class="visual" type="capsule" size="0.022" fromto="0.035 0 0 0.25 0 0" rgba="0.75 0.75 0.78 1"/>
-                <body name="left_link4" pos="0.25 0 0" gravcomp="1">
+                <geom class="visual" type="capsule" size="0.022" fromto="0.035 0 0 0.23 0 0" rgba="0.75 0.75 0.78 1"/>
+                <body name="left_link4" pos="0.23 0 0" gravcomp="1">
                   <inertial pos="0.03 0 0" mass="0.35" diaginertia="0.0003 0.0003 0.0003"/>
                   <joint name="left_joint4" axis="0 1 0" range="-2.0 2.0" class="arm_small"/>
                   <geom class="visual" type="cylinder" size="0.032 0.025" zaxis="0 1 0" rgba="0.8 0.15 0.1 1"/>
