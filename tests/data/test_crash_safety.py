@@ -70,6 +70,7 @@ def test_writer_killed_twenty_times_loses_no_committed_trajectory(tmp_path):
         n = _assert_intact(directory, committed, known)
         assert n >= len(committed)
         seed += 1000  # the next writer's seeds never collide with earlier ones
+    print(f"{len(committed)} trajectories committed, {mid_write}/{KILLS} kills inside a write")
     assert len(committed) >= KILLS  # the writers did commit work between the kills
     assert mid_write >= KILLS // 4  # and many kills landed inside a write
 
