@@ -36,9 +36,9 @@ class FirmwareConfig:
     prox_noise: float = 0.002  # RMS noise of a proximity sample (fraction of full scale)
     prox_bits: int = 16  # proximity ADC resolution
     accel_range_g: float = 2.0  # accelerometer full scale (+/- g)
-    accel_noise_density_g: float = 150e-6  # accelerometer noise density (g/sqrt(Hz))
+    accel_noise_density_g: float = 220e-6  # accelerometer noise density (g/sqrt(Hz))
     accel_bandwidth_hz: float = 50.0  # noise bandwidth of the 100 Hz output (Hz)
-    accel_bias_g: float = 0.02  # per-axis zero-g offset, std over devices (g)
+    accel_bias_g: float = 0.01  # per-axis zero-g offset, std over devices (g)
     accel_bits: int = 12  # accelerometer ADC resolution
     lowpass_hz: float = 20.0  # firmware first-order low-pass cut-off (Hz); 0 disables it
     rate_hz: float = RATE_HZ  # output rate (Hz)
