@@ -142,8 +142,17 @@ def _performer(side: Side, support: str, operator: str, timestep: float):  # noq
     return _SCENES[key]
 
 
-def run_job(job: Job, config: GenerateConfig) -> tuple[np.ndarray, TrajectoryMeta]:
-    """Simulate one trajectory: ``(steps, 301)`` float32 signals and their metadata."""
+def run_job(
+    job: Job, config: GenerateConfig, performer: Any | None = None
+) -> tuple[np.ndarray, TrajectoryMeta]:
+    """Simulate one trajectory: ``(steps, 301)`` float32 signals and their metadata.
+
+    Args:
+        job: what to simulate.
+        config: the generation settings.
+        performer: a :class:`~smi_console.sim.performer.Performer` for ``job.side`` to use
+            instead of this process's cached bench scene (benchmarks swap the scene).
+    """
     from smi_console.sim.motions import get_motion
     from smi_console.sim.operators import get_operator
     from smi_console.sim.performer import Schedule
@@ -161,7 +170,8 @@ def run_job(job: Job, config: GenerateConfig) -> tuple[np.ndarray, TrajectoryMet
     transition = float(rng.uniform(0.2, 0.4))
     noise_seed = int(rng.integers(2**31))
     schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
-    performer = _performer(job.side, config.support, job.operator, config.timestep)
+    if performer is None:
+        performer = _performer(job.side, config.support, job.operator, config.timestep)
     performer.scene.reset(seed=noise_seed)
     signals = performer.perform(schedule, rng, steps=config.steps, warmup=config.warmup)
     meta = TrajectoryMeta(
