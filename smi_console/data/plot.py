@@ -128,3 +128,51 @@ def plot_dataset(
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
     return {classes[c] if c < len(classes) else str(c): reps[c] for c in rows}
+
+
+def plot_trajectory(
+    x: np.ndarray, out_png: str | os.PathLike[str], *, title: str = "", onset: int | None = None
+) -> None:
+    """One trajectory's sensor signature: the three modality images and the total force.
+
+    Args:
+        x: ``(T, 301)`` frames.
+        out_png: where to write the figure.
+        title: figure title.
+        onset: frame of the target motion's start, drawn as a dashed line.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.asarray(x, dtype=np.float32)
+    if x.ndim != 2 or x.shape[1] != FRAME_WIDTH:
+        raise ShapeError(f"expected one trajectory (T, {FRAME_WIDTH}), got {x.shape}")
+    images = modality_images(x)
+    t_end = len(x) / RATE_HZ
+    fig, axes = plt.subplots(4, 1, figsize=(6.0, 5.6), sharex=True)
+    scales = {"force": (0.0, 1.5), "proximity": (0.0, 1.0), "acceleration": (0.0, 0.15)}
+    for ax, (name, img) in zip(axes, images.items(), strict=False):
+        ax.imshow(
+            img,
+            aspect="auto",
+            origin="lower",
+            cmap="magma",
+            vmin=scales[name][0],
+            vmax=scales[name][1],
+            extent=(0.0, t_end, -0.5, N_CELLS - 0.5),
+            interpolation="nearest",
+        )
+        ax.set_ylabel(f"{name}\ncell", fontsize=8)
+    t = np.arange(len(x)) / RATE_HZ
+    axes[3].plot(t, images["force"].sum(axis=0), color="k", lw=1)
+    axes[3].set_ylabel("total force\n(frame units)", fontsize=8)
+    axes[3].set_xlabel("time (s)")
+    if onset:
+        for ax in axes:
+            ax.axvline(onset / RATE_HZ, color="cyan", ls="--", lw=0.8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=80)
+    plt.close(fig)
