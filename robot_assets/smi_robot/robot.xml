@@ -205,9 +205,9 @@
   </actuator>
 
   <keyframe>
-    <!-- Arms forward, elbows bent, grippers half open; patches and wheels at rest. -->
+    <!-- Arms forward, elbows bent, grippers half open; base settled on its wheels (z), patches at rest. -->
     <key name="home"
-         qpos="0 0 0.08 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0.9 -0.9 0.4 0 0 0.02 0.02 0 0.9 -0.9 0.4 0 0 0.02 0.02"
+         qpos="0 0 0.079862 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0.9 -0.9 0.4 0 0 0.02 0.02 0 0.9 -0.9 0.4 0 0 0.02 0.02"
          ctrl="0 0.9 -0.9 0.4 0 0 0.02 0 0.9 -0.9 0.4 0 0 0.02 0 0"/>
   </keyframe>
 

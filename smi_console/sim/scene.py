@@ -22,7 +22,7 @@ from smi_console.errors import ConfigError, SimulationError, check_choice
 from smi_console.paths import robot_assets_dir
 from smi_console.sim import names
 from smi_console.sim.readout import SkinReadout
-from smi_console.sim.supports import SUPPORTS, apply_support
+from smi_console.sim.supports import SUPPORTS, apply_support, settle_supports
 from smi_console.skin.firmware import FirmwareConfig
 from smi_console.skin.frame import RATE_HZ, SIDES, Side
 
@@ -136,6 +136,8 @@ class Scene:
     def reset(self, seed: int | None = None) -> None:
         """Back to the ``home`` keyframe (robot) or the rest pose (bench); sensors restart.
 
+        The patches start at their supports' rest deflection under gravity.
+
         Args:
             seed: new sensor-noise seed (default: keep the current one).
         """
@@ -143,7 +145,7 @@ class Scene:
             mujoco.mj_resetDataKeyframe(self.model, self.data, self._home)
         else:
             mujoco.mj_resetData(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)
+        settle_supports(self.model, self.data, self.sides)
         for r in self._readouts.values():
             r.reset(seed)
         self._warnings = self._warning_counts()

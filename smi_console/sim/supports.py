@@ -93,3 +93,27 @@ def apply_support(spec: mujoco.MjSpec, side: str, support: str | SupportConfig) 
         damping[0] = 2.0 * cfg.damping_ratio * math.sqrt(k * (m + cfg.armature))
         joint.stiffness, joint.damping = stiffness, damping
         joint.armature = cfg.armature
+
+
+def settle_supports(model: mujoco.MjModel, data: mujoco.MjData, sides: tuple[str, ...]) -> None:
+    """Put every patch at the static rest deflection of its support under gravity.
+
+    Starting there, instead of at the undeformed pose, avoids a sag-and-ring transient in
+    the first frames after a reset. Only the support joints move; ``mj_forward`` is called.
+    """
+    dofs, qadr, stiff = [], [], []
+    for side in sides:
+        for axis in names.SUPPORT_JOINT_AXES:
+            j = model.joint(names.support_joint(side, axis))
+            dofs.append(int(j.dofadr[0]))
+            qadr.append(int(j.qposadr[0]))
+            stiff.append(float(model.jnt_stiffness[j.id]))
+    if not dofs:
+        return
+    k = np.asarray(stiff)
+    springref = model.qpos_spring[qadr]
+    for _ in range(3):  # the gravity direction in joint space changes slightly with tilt
+        mujoco.mj_forward(model, data)
+        data.qpos[qadr] = springref - data.qfrc_bias[dofs] / k
+    data.qvel[dofs] = 0.0
+    mujoco.mj_forward(model, data)

@@ -55,3 +55,18 @@ def test_supports_are_applied_to_every_patch_of_the_robot():
 def test_unknown_support_lists_the_valid_ones():
     with pytest.raises(UnknownNameError, match="valid: elastomer, pla"):
         support_config("steel")
+
+
+@pytest.mark.parametrize("kind", ["bench", "robot"])
+def test_a_reset_scene_starts_at_rest_without_a_sag_transient(kind):
+    scene = Scene(SceneConfig(kind=kind, firmware=FirmwareConfig(noise=False)))
+    side = scene.sides[-1]
+    p0, _ = scene.patch_pose(side)
+    if kind == "robot":
+        scene.data.ctrl[:] = scene.model.key_ctrl[0]
+    first = scene.readout(side).accelerations(scene.data)
+    scene.step(100)
+    later = scene.readout(side).accelerations(scene.data)
+    p1, _ = scene.patch_pose(side)
+    assert np.abs(later - first).max() < 0.05  # m/s^2
+    assert np.linalg.norm(p1 - p0) < 2e-5  # m: already at the sagged rest pose
