@@ -70,6 +70,16 @@ def accel_sensor(side: str) -> str:
     return f"{_side(side)}_patch_accel"
 
 
+def gyro_sensor(side: str) -> str:
+    """The gyro sensor at the patch site (angular velocity for the cell accelerations)."""
+    return f"{_side(side)}_patch_gyro"
+
+
+def angacc_sensor(side: str) -> str:
+    """The frame angular-acceleration sensor at the patch site."""
+    return f"{_side(side)}_patch_angacc"
+
+
 def cell_site(side: str, cell: int) -> str:
     """Site at the centre of cell ``cell`` (z along the cell normal)."""
     return f"{_side(side)}_cell{_cell(cell):02d}"
@@ -152,5 +162,5 @@ def patch_names(side: str) -> dict[str, list[str]]:
         "site": [patch_site(side)] + [cell_site(side, i) for i in range(N_CELLS)],
         "geom": [patch_plate(side), *pad_geoms(side)],
         "joint": [support_joint(side, a) for a in SUPPORT_JOINT_AXES],
-        "sensor": [accel_sensor(side)],
+        "sensor": [accel_sensor(side), gyro_sensor(side), angacc_sensor(side)],
     }

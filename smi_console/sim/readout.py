@@ -79,8 +79,8 @@ class SkinReadout:
         self.site_id = _require(model, mujoco.mjtObj.mjOBJ_SITE, names.patch_site(side))
         adrs = [
             _sensor_adr(model, names.accel_sensor(side), mujoco.mjtSensor.mjSENS_ACCELEROMETER),
-            _sensor_adr(model, f"{side}_patch_gyro", mujoco.mjtSensor.mjSENS_GYRO),
-            _sensor_adr(model, f"{side}_patch_angacc", mujoco.mjtSensor.mjSENS_FRAMEANGACC),
+            _sensor_adr(model, names.gyro_sensor(side), mujoco.mjtSensor.mjSENS_GYRO),
+            _sensor_adr(model, names.angacc_sensor(side), mujoco.mjtSensor.mjSENS_FRAMEANGACC),
         ]
         idx = np.concatenate([np.arange(a, a + 3) for a in adrs])
         contiguous = np.array_equal(idx, np.arange(idx[0], idx[0] + 9))
@@ -107,7 +107,7 @@ class SkinReadout:
         own = model.geom_bodyid == self.body_id
         plane = model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
         self._ray_geoms = np.flatnonzero(~own & ~plane)
-        self._ray_geoms = self._drop_fixed_far_geoms(model)
+        self._ray_geoms = self._drop_fixed_far_geoms(model)  # needs _r and the ids above
         self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._geomid = np.zeros(1, dtype=np.int32)
         self._buf = np.zeros((_WINDOW, 9))

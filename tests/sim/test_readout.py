@@ -165,6 +165,27 @@ def test_mirrored_presses_load_the_same_cell_indices_on_both_patches():
     np.testing.assert_allclose(frames["left"], frames["right"], atol=2e-3)
 
 
+@pytest.mark.parametrize("kind", ["bench", "robot"])
+def test_cell_sites_and_pads_sit_where_the_layout_puts_them(kind):
+    scene = Scene(SceneConfig(kind=kind))
+    m, d = scene.model, scene.data
+    for side in scene.sides:
+        pos, rot = scene.patch_pose(side)
+        lay = patch_layout(side)
+        cells = np.array([d.site(f"{side}_cell{i:02d}").xpos for i in range(43)])
+        np.testing.assert_allclose((cells - pos) @ rot, lay.centres, atol=1e-6)  # XML: 6 digits
+        pads = np.array(
+            [d.geom(f"{side}_cell{i:02d}_f{k}").xpos for i in range(43) for k in (1, 2, 3)]
+        )
+        local = (pads - pos) @ rot
+        np.testing.assert_allclose(
+            local[:, :2], lay.force_points[..., :2].reshape(-1, 2), atol=1e-9
+        )
+        assert np.allclose(
+            local[:, 2] + m.geom_size[m.geom(f"{side}_cell00_f1").id, 0], 0.0
+        )  # dome tops at z = 0
+
+
 def test_readout_rejects_unknown_patches_with_the_valid_sides():
     model = Scene(SceneConfig(kind="bench", side="right")).model
     with pytest.raises(UnknownNameError, match="valid: left, right"):
