@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)
     )
     url = console.start()
-    for b in console.state.banners:
+    for b in console.state.extra_status()["banners"]:
         print(f"note: {b}")
     print(f"SMI Console: {url}", flush=True)
     try:

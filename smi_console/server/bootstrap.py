@@ -88,11 +88,6 @@ def build_console(opts: ServeOptions) -> Console:
     banners: list[str] = []
     active = registry.active()
     model_dir = active.path if active is not None else None
-    if model_dir is None:
-        banners.append(
-            "Classifier disabled: no model yet. Record trajectories and retrain on the Train tab, "
-            "or start with --model DIR."
-        )
     loop = None
     if opts.simulate:
         from smi_console.server.adapter import build_sim_loop

@@ -78,9 +78,15 @@ class ConsoleState:
     def extra_status(self) -> dict[str, Any]:
         """Non-tick state: revisions, recording, job progress, banners."""
         job = self.jobs.status() if self.jobs is not None else None
+        banners = list(self.banners)
+        if self.loop.view().model is None:
+            banners.append(
+                "Classifier off: no model is active. Record trajectories and retrain on the "
+                "Train tab, activate a model there, or start with --model DIR."
+            )
         return {
             "revs": {"store": self.revs.store, "models": self.revs.models, "job": self.revs.job},
             "recording": self.recording,
             "job": job,
-            "banners": self.banners,
+            "banners": banners,
         }

@@ -25,7 +25,7 @@ def train(
         data_dir: the dataset store (opened read-only).
         out_dir: the new model folder.
         options: ``epochs``, ``seed``, ``val_fraction``, ``base_model`` (warm start
-            folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``.
+            folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``, ``lr``.
         report: receives ``epoch``, ``epochs``, ``loss``, ``train_acc``, ``val_acc``.
         cancelled: true once the user cancelled.
 
@@ -51,6 +51,8 @@ def train(
         batch_size=int(options.get("batch_size", 32)),
         val_fraction=float(options.get("val_fraction", 0.2)),
         seed=int(options.get("seed", 0)),
+        lr=float(options.get("lr") or TrainConfig.lr),
+        optimizer=options.get("optimizer") or TrainConfig.optimizer,
         threads=int(options.get("threads", 1)),
         progress=False,
     )

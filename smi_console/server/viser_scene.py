@@ -115,7 +115,7 @@ class SceneView:
         torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
         look = d.xpos[torso] if torso >= 0 else np.array([0.0, 0.0, 0.8])
         srv.initial_camera.look_at = tuple(look)
-        srv.initial_camera.position = tuple(look + np.array([1.3, -1.1, 0.5]))
+        srv.initial_camera.position = tuple(look + np.array([2.2, -1.9, 0.9]))
         for b in range(1, m.nbody):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
             self._bodies[b] = srv.scene.add_frame(

@@ -125,6 +125,11 @@ async function main() {
   $("inj-force").addEventListener("input", () => { $("inj-force-v").textContent = (+$("inj-force").value).toFixed(1); });
   if (status.viser_url) {
     $("viser").src = status.viser_url; $("viser-link").href = status.viser_url;
+    $("btn-3d").onclick = () => {  // hiding the 3D view frees the CPU its rendering takes
+      const on = $("viser").classList.toggle("hidden");
+      $("viser").src = on ? "about:blank" : status.viser_url;
+      $("btn-3d").textContent = on ? "show 3D" : "hide 3D";
+    };
   } else {
     $("viser").classList.add("hidden"); $("viser-missing").classList.remove("hidden");
   }

@@ -48,7 +48,7 @@ export async function onModelsRev() {
 }
 
 export function initTrain() {
-  $("btn-train").onclick = () => act(() => post("/api/train", { epochs: +$("tr-epochs").value, fine_tune: $("tr-finetune").checked }), (j) => `retrain ${j.version} started`);
+  $("btn-train").onclick = () => act(() => post("/api/train", { epochs: +$("tr-epochs").value, fine_tune: $("tr-finetune").checked, preset: $("tr-preset").value }), (j) => `retrain ${j.version} started`);
   $("btn-train-cancel").onclick = () => act(() => post("/api/train/cancel"), "cancel requested");
   $("btn-rollback").onclick = () => act(() => post("/api/models/rollback"), (v) => `rolled back to ${v.version}`);
   $("model-table").addEventListener("click", (ev) => {

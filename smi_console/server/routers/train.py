@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from fastapi import APIRouter, Depends
 from pydantic import BaseModel, Field
@@ -20,7 +20,13 @@ class TrainRequest(BaseModel):
     fine_tune: bool = Field(True, description="start from the active model's weights")
     seed: int = Field(0, ge=0)
     val_fraction: float = Field(0.2, gt=0.0, lt=0.9)
+    preset: Literal["paper", "quick"] = Field(
+        "paper",
+        description="paper: 681k parameters, AdaTerm; quick: a small model (32 units) with "
+        "Adam at lr 1e-2, for a few recorded trajectories (ignored when fine-tuning)",
+    )
     hidden: int | None = Field(None, ge=4, le=1024, description="LSTM size when not fine-tuning")
+    lr: float | None = Field(None, gt=0.0, le=1.0, description="learning rate (default: preset)")
 
 
 @router.post("/train", summary="Start a retrain on the current dataset (409 if one runs)")
@@ -31,6 +37,9 @@ def start(req: TrainRequest, state: ConsoleState = Depends(get_state)) -> dict[s
         opts = req.model_dump()
         act = state.registry.active() if state.registry is not None else None
         opts["base_model"] = act.path if (act is not None and req.fine_tune) else None
+        if req.preset == "quick" and opts["base_model"] is None:
+            opts.update(hidden=req.hidden or 32, optimizer="adam", batch_size=8)
+            opts["lr"] = req.lr or 1e-2
         return state.jobs.start(state.dataset.directory, opts, data_hash=state.dataset.data_hash())
 
 

@@ -1,0 +1,194 @@
+"""End to end in headless Chromium: record, relabel, undo, retrain, activate, inject, e-stop.
+
+Runs the real console (simulated robot, viser, FastAPI) on free loopback ports and drives
+Debian's Chromium through Playwright. A screenshot of each step goes to test-artifacts/.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smi_console.classes import CLASS_SLUGS
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+]  # fmt: skip
+ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "console"
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        shutil.which("chromium") is None and not Path(CHROMIUM).exists(),
+        reason="Debian chromium is not installed (apt-get install chromium chromium-driver)",
+    ),
+]
+
+
+def _until(cond: Callable[[], object], timeout: float, what: str) -> object:
+    t0 = time.monotonic()
+    while True:
+        v = cond()
+        if v:
+            return v
+        assert time.monotonic() - t0 < timeout, f"timed out after {timeout} s waiting for {what}"
+        time.sleep(0.2)
+
+
+@pytest.fixture
+def console(tmp_path: Path):
+    from smi_console.server.bootstrap import ServeOptions, build_console
+    from smi_console.server.config import ServerConfig
+
+    cfg = ServerConfig(
+        port=0, viser_port=0, data_dir=tmp_path / "data", models_dir=tmp_path / "models"
+    )
+    con = build_console(ServeOptions(config=cfg))
+    con.start()
+    yield con
+    con.stop()
+
+
+class Flow:
+    """The page and the console under test, with one method per step of the flow."""
+
+    def __init__(self, console, page) -> None:
+        self.console, self.state, self.page = console, console.state, page
+        self.job: dict = {}
+
+    def last(self) -> dict:
+        return json.loads(self.page.evaluate("JSON.stringify(window.__smi_last || null)") or "null")
+
+    def shot(self, name: str) -> None:
+        self.page.screenshot(path=str(ARTIFACTS / f"{name}.png"))
+
+    def record(self, label_select: str) -> None:
+        state, n0 = self.state, self.state.revs.store
+        self.page.select_option("#rec-label", label_select)
+        self.page.click("#btn-record")
+        _until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
+        assert "error" not in state.recording, state.recording
+        _until(lambda: state.revs.store > n0, 5, "the store revision")
+
+    def open(self) -> None:
+        self.page.goto(self.console.url)
+        self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        _until(self.last, 10, "the first stream message")
+        assert self.page.get_attribute("#viser", "src") == self.state.viser_url
+        time.sleep(2.0)  # let the 3D view draw once
+        self.shot("01-open")
+        self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
+
+    def record_dataset(self) -> None:
+        """Push on both patches and no-touch, twice each: 8 trajectories."""
+        page = self.page
+        page.click("button[data-tab='data']")
+        page.select_option("#inj-patch", "both")
+        page.select_option("#inj-motion", "push")
+        page.fill("#inj-duration", "6")
+        for _ in range(2):
+            page.click("#btn-inject")
+            self.record("")  # labelled with the injected motion
+            _until(lambda: self.last()["injecting"] is None, 20, "the hand to park")
+            self.record("no-touch")
+        items = self.state.dataset.list()
+        assert len(items) == 8
+        assert sorted({i["label"] for i in items}) == ["no-touch", "push"]
+        page.wait_for_selector("#traj-table tr[data-id]")
+        self.shot("02-recorded")
+
+    def relabel_delete_undo(self) -> None:
+        ds, page = self.state.dataset, self.page
+        tid = ds.list()[-1]["id"]
+        row = f"#traj-table tr[data-id='{tid}'] select.relabel"
+        old = ds.get(tid)[1]["label"]
+        page.select_option(row, "pull")
+        _until(lambda: ds.get(tid)[1]["label"] == "pull", 5, "the relabel")
+        self.shot("03-relabelled")
+        page.wait_for_selector(row)
+        page.select_option(row, old)
+        _until(lambda: ds.get(tid)[1]["label"] == old, 5, "the relabel back")
+        page.click(f"#traj-table tr[data-id='{tid}'] button.delete")
+        _until(lambda: len(ds.list()) == 7, 5, "the delete")
+        page.click("#btn-undo")
+        _until(lambda: len(ds.list()) == 8, 5, "the undo")
+        page.wait_for_selector(f"#traj-table tr[data-id='{tid}']")
+        self.shot("04-undone")
+
+    def retrain_and_activate(self, epochs: int = 20) -> None:
+        page = self.page
+        page.click("button[data-tab='train']")
+        page.fill("#tr-epochs", str(epochs))
+        page.select_option("#tr-preset", "quick")
+        page.uncheck("#tr-finetune")
+        page.click("#btn-train")
+        page.wait_for_selector("#tr-state[data-state='done']", timeout=240_000)
+        assert page.evaluate("document.getElementById('tr-progress').value") == epochs
+        page.wait_for_selector("#tr-result:not(.hidden)")
+        self.job = self.state.jobs.status()
+        self.shot("05-trained")
+        page.click("#btn-activate-new")
+        _until(lambda: self.last()["model"] == self.job["version"], 30, "the loop to swap models")
+
+    def inject_push(self) -> None:
+        """The push bar rises and the robot moves (push drives the wheels)."""
+        self.page.click("button[data-tab='live']")
+        before = self.last()["targets"]
+        k = CLASS_SLUGS.index("push")
+
+        def risen() -> bool:
+            m = self.last()
+            return m["probs"] is not None and max(m["probs"][0][k], m["probs"][1][k]) > 0.5
+
+        def moved() -> bool:
+            now = self.last()["targets"]
+            return (
+                max(float(np.linalg.norm(np.subtract(now[n], before[n]))) for n in before) > 0.002
+            )
+
+        self.page.click("button[data-tab='live']")
+        self.page.click("#btn-inject")
+        _until(risen, 30, "the push probability to rise")
+        _until(moved, 30, "the robot to move")
+        self.shot("06-inject")
+
+    def estop(self) -> None:
+        self.page.click("#btn-estop")
+        _until(lambda: self.last()["safety"]["estop"], 5, "the e-stop to latch")
+        time.sleep(0.3)
+        assert np.all(np.asarray(self.last()["commands"]) == 0.0)
+        assert "latched" in self.page.inner_text("#btn-estop").lower()
+        self.shot("07-estop")
+
+
+def test_console_flow_in_a_real_browser(console) -> None:
+    sync_api = pytest.importorskip("playwright.sync_api")
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    errors: list[str] = []
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
+            flow = Flow(console, page)
+            flow.open()
+            flow.record_dataset()
+            flow.relabel_delete_undo()
+            flow.retrain_and_activate()
+            flow.inject_push()
+            flow.estop()
+        finally:
+            browser.close()
+    assert not errors, errors
+    print(f"val ACC of the retrained model: {flow.job['metrics']['acc']:.3f}")
