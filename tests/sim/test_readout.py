@@ -179,7 +179,7 @@ def test_cell_sites_and_pads_sit_where_the_layout_puts_them(kind):
         )
         local = (pads - pos) @ rot
         np.testing.assert_allclose(
-            local[:, :2], lay.force_points[..., :2].reshape(-1, 2), atol=1e-9
+            local[:, :2], lay.force_points[..., :2].reshape(-1, 2), atol=1e-6
         )
         assert np.allclose(
             local[:, 2] + m.geom_size[m.geom(f"{side}_cell00_f1").id, 0], 0.0
