@@ -6,6 +6,7 @@ import pytest
 
 from smi_console.errors import ConfigError, SimulationError, UnknownNameError
 from smi_console.sim import Scene, SceneConfig, build_spec, names
+from smi_console.sim.probes import PalmDriver, add_palm
 from smi_console.skin import FRAME_WIDTH
 
 ALL_SCENES = [
@@ -53,11 +54,27 @@ def test_robot_stays_near_home_with_home_controls():
 
 def test_a_diverging_simulation_raises_instead_of_resetting_silently(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
-    scene = Scene(SceneConfig(kind="bench"))
-    jid = scene.model.joint(names.support_joint("right", "tz")).id
-    scene.data.qvel[scene.model.jnt_dofadr[jid]] = 1e12
-    with pytest.raises(SimulationError, match="BADQACC|BADQVEL|unstable"):
-        scene.step(5)
+    # A rigid PLA mount diverges with implicitfast at 1 ms (the scenes use "discrete").
+    cfg = SceneConfig(kind="bench", support="pla")
+    spec = build_spec(cfg)
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    add_palm(spec, "right")
+    scene = Scene(cfg, spec)
+    driver = PalmDriver(scene.model, "right")
+    driver.force[:] = [2.0, 0.0, -10.0]
+    with pytest.raises(SimulationError, match="mjWARN_BADQACC"):
+        scene.step(500, driver)
+
+
+def test_the_discrete_integrator_keeps_the_same_press_on_pla_stable():
+    cfg = SceneConfig(kind="bench", support="pla")
+    spec = build_spec(cfg)
+    add_palm(spec, "right")
+    scene = Scene(cfg, spec)
+    driver = PalmDriver(scene.model, "right")
+    driver.force[:] = [2.0, 0.0, -10.0]
+    scene.step(500, driver)
+    assert scene.readout("right").pad_forces(scene.data).sum() == pytest.approx(10.0, rel=0.02)
 
 
 def test_bad_scene_options_raise_errors_listing_the_valid_values():
