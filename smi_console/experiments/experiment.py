@@ -39,29 +39,31 @@ class ExperimentOutcome:
     results: tuple[JobResult, ...]
 
 
-def ensure_dataset(spec: DatasetSpec, path: Path, *, workers: int) -> Path:
-    """Generate ``spec`` into ``path`` unless a complete store is already there."""
+def ensure_dataset(spec: DatasetSpec, path: Path, *, workers: int, progress: bool = True) -> Path:
+    """Generate ``spec`` into ``path`` unless a complete store is already there.
+
+    Generation commits in atomic batches, so an interrupted one is simply continued:
+    the store is kept and only the missing trajectories are generated again.
+    """
     from smi_console.data.generate import GenerateConfig, generate
     from smi_console.data.store import Store
 
-    expected = spec.per_class * len(spec.classes) * 1
-    if (path / "store.sqlite").exists() or path.exists():
-        try:
-            if len(Store.open(path, readonly=True).records()) >= expected:
-                return path
-        except Exception:  # an interrupted generation: start that dataset again
-            pass
-        import shutil
-
-        shutil.rmtree(path)
     config = GenerateConfig(
         per_class=spec.per_class,
         classes=spec.classes,
-        support=spec.support,
+        support=spec.support,  # type: ignore[arg-type]
         seed=spec.seed,
         workers=workers,
     )
-    generate(path, config)
+    expected = sum(config.class_counts().values())
+    if path.exists():
+        have = len(Store.open(path, readonly=True).records())
+        if have >= expected:
+            return path
+        import shutil
+
+        shutil.rmtree(path)  # deterministic generator: redo the partial dataset whole
+    generate(config, path, progress=progress)
     return path
 
 
@@ -88,7 +90,10 @@ def run_experiment(
             data_dirs[spec.name] = Path(data_dir)
             continue
         data_dirs[spec.name] = ensure_dataset(
-            spec, out_dir.parent / "data" / _data_key(spec), workers=runner.workers
+            spec,
+            out_dir.parent / "data" / _data_key(spec),
+            workers=max(runner.workers, 2),
+            progress=runner.progress,
         )
     operators: tuple[str, ...] = ()
     if name == "operators":
@@ -117,4 +122,5 @@ def run_experiment(
 
 
 def _data_key(spec: DatasetSpec) -> str:
-    return f"{spec.name}-{spec.per_class}pc-seed{spec.seed}"
+    scale = "paper" if spec.per_class is None else f"{spec.per_class}pc"
+    return f"{spec.name}-{spec.support}-{scale}-seed{spec.seed}"

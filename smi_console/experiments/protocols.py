@@ -35,7 +35,7 @@ class DatasetSpec:
     """A dataset an experiment needs (generated once into ``<out>/data/<name>``)."""
 
     name: str
-    per_class: int
+    per_class: int | None  # None: the paper's 1038 trajectories balanced over classes
     classes: tuple[str, ...] = CLASS_SLUGS
     support: str = "elastomer"
     seed: int = 0

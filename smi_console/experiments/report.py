@@ -111,7 +111,12 @@ def write_summary(
     out_dir = Path(out_dir)
     rows = condition_table(results, metric)
     curves = {
-        r.job.key: {"condition": r.job.condition, "seed": r.job.seed, **r.curves, **r.metrics}
+        r.job.key: {
+            "condition": r.job.condition,
+            "seed": r.job.seed,
+            "curves": r.curves,
+            "metrics": r.metrics,
+        }
         for r in results
     }
     (out_dir / "curves.json").write_text(json.dumps(curves, indent=1))
