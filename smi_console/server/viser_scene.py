@@ -75,7 +75,8 @@ class SceneView:
         self._targets: dict[str, Any] = {}
         self._sent_pose: dict[int, np.ndarray] = {}
         self._sent_colors: dict[str, np.ndarray] = {}
-        self.updates = {"pose": 0, "heat": 0}  # counters for the benchmark
+        self.updates = {"pose": 0, "heat": 0}  # messages sent, for the benchmark
+        self.cpu_s = {"pose": 0.0, "heat": 0.0}  # publisher-thread CPU time per kind
 
     def start(self, host: str) -> str:
         """Start viser on ``host`` (the same as FastAPI) and the publisher; returns its URL."""
@@ -186,10 +187,14 @@ class SceneView:
             if view.seq != last_seq:
                 last_seq = view.seq
                 try:
+                    c0 = time.thread_time()
                     if tick % pose_every == 0:
                         self._update_poses(view)
+                    c1 = time.thread_time()
                     if tick % heat_every == 0:
                         self._update_heat(view.frames)
+                    self.cpu_s["pose"] += c1 - c0
+                    self.cpu_s["heat"] += time.thread_time() - c1
                 except Exception:  # a client hiccup must not end the publisher
                     if self._stop.is_set():
                         return

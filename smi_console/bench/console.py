@@ -1,0 +1,216 @@
+"""``smi-console bench console``: server CPU of the visual updates and the loop's real-time
+factor, without clients, with one and with three clients, and while a retrain runs.
+
+Clients are real headless Chromium pages of the console (``--clients browser``, the
+default when Debian's chromium is installed) or protocol-level clients that receive the
+same websocket traffic without rendering (``--clients ws``: one connection to
+``/api/stream`` and one to viser each). CPU is read per thread from ``/proc`` (Linux), so
+the browser's own rendering is not counted; ``heatmaps`` is the publisher thread's CPU in
+the heatmap update (colour mapping and message queueing) and ``viser server`` the thread
+that encodes and sends viser's messages.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+CHROMIUM = "/usr/bin/chromium"
+BROWSER_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+]  # fmt: skip
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seconds", type=float, default=10.0, help="measuring window per phase")
+    p.add_argument(
+        "--clients",
+        choices=("auto", "browser", "ws"),
+        default="auto",
+        help="browser: headless Chromium pages; ws: websocket clients without rendering",
+    )
+    p.add_argument("--no-retrain", action="store_true", help="skip the phase with a retrain")
+
+
+def _thread_cpu() -> dict[int, float]:
+    """CPU seconds (user + system) of every thread of this process, by native id."""
+    out = {}
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            fields = Path(f"/proc/self/task/{tid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        out[int(tid)] = (int(fields[11]) + int(fields[12])) / _TICK
+    return out
+
+
+def _groups() -> dict[str, set[int]]:
+    g: dict[str, set[int]] = {
+        "loop": set(),
+        "viser publisher": set(),
+        "viser server": set(),
+        "http": set(),
+    }
+    for t in threading.enumerate():
+        if t.native_id is None:
+            continue
+        if t.name == "smi-teleop":
+            g["loop"].add(t.native_id)
+        elif t.name == "smi-viser-publisher":
+            g["viser publisher"].add(t.native_id)
+        elif t.name == "smi-uvicorn":
+            g["http"].add(t.native_id)
+        elif "lambda" in t.name:  # viser's own server thread
+            g["viser server"].add(t.native_id)
+    return g
+
+
+class _WsClients:
+    """Websocket clients of the stream and of viser that read everything sent."""
+
+    def __init__(self, console: Any, n: int) -> None:
+        import viser
+        from websockets.sync.client import connect
+
+        self._stop = threading.Event()
+        self._conns = []
+        self.received = 0
+        http = f"ws://127.0.0.1:{console.port}/api/stream"
+        vis = f"ws://127.0.0.1:{console.scene_view.port}"
+        for _ in range(n):
+            self._conns.append(connect(http))
+            self._conns.append(connect(vis, subprotocols=[f"viser-v{viser.__version__}"]))
+        self._threads = [
+            threading.Thread(target=self._read, args=(c,), daemon=True) for c in self._conns
+        ]
+        for t in self._threads:
+            t.start()
+
+    def _read(self, conn: Any) -> None:
+        while not self._stop.is_set():
+            try:
+                conn.recv(timeout=0.5)
+                self.received += 1
+            except TimeoutError:
+                continue
+            except Exception:
+                return
+
+    def close(self) -> None:
+        self._stop.set()
+        for c in self._conns:
+            c.close()
+        for t in self._threads:
+            t.join(timeout=2)
+
+
+class _BrowserClients:
+    """``n`` headless Chromium pages of the console."""
+
+    def __init__(self, console: Any, n: int) -> None:
+        from playwright.sync_api import sync_playwright
+
+        self._pw = sync_playwright().start()
+        self._browser = self._pw.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
+        self._pages = []
+        for _ in range(n):
+            page = self._browser.new_page(viewport={"width": 1280, "height": 900})
+            page.goto(console.url)
+            page.wait_for_selector("body[data-ready='1']", timeout=60_000)
+            self._pages.append(page)
+
+    def close(self) -> None:
+        self._browser.close()
+        self._pw.stop()
+
+
+def _measure(console: Any, seconds: float) -> dict[str, float]:
+    loop = console.state.loop
+    view = console.scene_view
+    s0, w0, c0 = loop.view().t, time.perf_counter(), _thread_cpu()
+    h0, p0 = view.cpu_s["heat"], view.cpu_s["pose"]
+    n0 = dict(view.updates)
+    time.sleep(seconds)
+    s1, w1, c1 = loop.view().t, time.perf_counter(), _thread_cpu()
+    wall = w1 - w0
+    out = {"loop real-time factor": (s1 - s0) / wall}
+    for name, ids in _groups().items():
+        cpu = sum(c1.get(i, 0.0) - c0.get(i, 0.0) for i in ids)
+        out[f"{name} CPU % of a core"] = 100.0 * cpu / wall
+    out["heatmaps CPU % of a core"] = 100.0 * (view.cpu_s["heat"] - h0) / wall
+    out["poses CPU % of a core"] = 100.0 * (view.cpu_s["pose"] - p0) / wall
+    out["heatmap updates /s"] = (view.updates["heat"] - n0["heat"]) / wall
+    out["pose updates /s"] = (view.updates["pose"] - n0["pose"]) / wall
+    out["process CPU % of a core"] = 100.0 * (sum(c1.values()) - sum(c0.values())) / wall
+    return out
+
+
+def _start_retrain(console: Any, tmp: Path) -> None:
+    """A retrain on a small synthetic store (the console's own job runner)."""
+    import numpy as np
+
+    from smi_console.data.meta import TrajectoryMeta
+    from smi_console.skin.frame import FRAME_WIDTH, TRAJECTORY_STEPS
+
+    rng = np.random.default_rng(0)
+    items = []
+    for label in ("push", "pull", "no-touch"):
+        for k in range(6):
+            x = rng.uniform(0, 1, (TRAJECTORY_STEPS, FRAME_WIDTH)).astype(np.float32)
+            items.append((x, TrajectoryMeta(label=label, side="right", seed=k)))
+    console.state.dataset.call(lambda s: s.append_many(items))
+    console.state.jobs.start(
+        console.state.dataset.directory,
+        {"epochs": 1000, "base_model": None, "threads": 1},
+        data_hash="bench",
+    )
+
+
+def run(args: argparse.Namespace) -> dict:
+    from smi_console.server.bootstrap import ServeOptions, build_console
+    from smi_console.server.config import ServerConfig
+
+    seconds = 3.0 if args.quick else float(args.seconds)
+    kind = args.clients
+    if kind == "auto":
+        kind = "browser" if Path(CHROMIUM).exists() else "ws"
+    tmp = Path(tempfile.mkdtemp(prefix="smi-bench-console-"))
+    cfg = ServerConfig(port=0, viser_port=0, data_dir=tmp / "data", models_dir=tmp / "models")
+    console = build_console(ServeOptions(config=cfg))
+    console.start()
+    result: dict[str, Any] = {"clients": kind, "seconds per phase": seconds}
+    try:
+        time.sleep(1.0)
+        result["no clients"] = _measure(console, seconds)
+        for n in (1, 3):
+            clients = (_BrowserClients if kind == "browser" else _WsClients)(console, n)
+            try:
+                time.sleep(2.0)
+                result[f"{n} client{'s' if n > 1 else ''}"] = _measure(console, seconds)
+            finally:
+                clients.close()
+        if not args.no_retrain:
+            _start_retrain(console, tmp)
+            time.sleep(8.0)  # the training process imports torch and starts
+            clients = (_BrowserClients if kind == "browser" else _WsClients)(console, 1)
+            try:
+                time.sleep(2.0)
+                r = _measure(console, seconds)
+                r["retrain state"] = console.state.jobs.status()["state"]
+                result["1 client + retrain"] = r
+            finally:
+                clients.close()
+    finally:
+        console.stop()
+        shutil.rmtree(tmp, ignore_errors=True)
+    result["targets"] = "heatmaps <= 5 % of a core at 30 Hz; RTF >= 0.95 while a retrain runs"
+    return result
