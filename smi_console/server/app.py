@@ -38,6 +38,7 @@ from smi_console.server.routers import (
     transfer,
 )
 from smi_console.server.state import ConsoleState
+from smi_console.server.viser_proxy import router as viser_router
 
 log = logging.getLogger(__name__)
 
@@ -109,6 +110,11 @@ def create_app(state: ConsoleState) -> FastAPI:
 
     for r in (meta, control, record, trajectories, transfer, train, models, stream):
         app.include_router(r.router)
+    app.include_router(viser_router)
+
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon() -> Response:
+        return Response(status_code=204)
 
     @app.get("/", include_in_schema=False)
     def index() -> RedirectResponse:

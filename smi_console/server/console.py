@@ -47,7 +47,12 @@ class Console:
         cfg = self.state.config
         self.state.loop.start()
         if self.scene_view is not None:
-            self.state.viser_url = self.scene_view.start(cfg.host)
+            if self.state.token is None:  # loopback: the browser talks to viser directly
+                self.state.viser_url = self.scene_view.start(cfg.host)
+            else:  # viser has no access control: loopback only, relayed behind the token
+                self.scene_view.start("127.0.0.1")
+                self.state.viser_url = "/viser/"
+            self.state.viser_port = self.scene_view.port
         config = uvicorn.Config(
             self.app,
             host=cfg.host,

@@ -54,7 +54,8 @@ class ConsoleState:
         self.token = resolve_token(config.host, config.token)
         self.lock = threading.RLock()
         self.revs = Revisions()
-        self.viser_url: str | None = None  # set once viser is up
+        self.viser_url: str | None = None  # set once viser is up (``/viser/`` when proxied)
+        self.viser_port: int | None = None  # loopback port of viser (for the relay)
         self.last_inject: Inject | None = None
         self.recording: dict[str, Any] | None = None
         self.started = time.time()

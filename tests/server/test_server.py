@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import httpx
+import pytest
 from websockets.sync.client import connect
 
 from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConfig
@@ -89,3 +90,33 @@ def test_console_with_viser_serves_the_3d_view_and_stops(tmp_path: Path) -> None
     finally:
         console.stop()
     assert _port_free(vport) and _port_free(console.port)
+
+
+def test_with_a_token_viser_is_loopback_only_and_relayed_behind_the_token(tmp_path: Path) -> None:
+    import viser
+    from websockets.exceptions import ConnectionClosed, InvalidStatus
+
+    from smi_console.server.viser_scene import SceneView
+    from smi_console.sim.scene import Scene, SceneConfig
+
+    token = "k" * 20
+    loop = IdleLoop()
+    state = ConsoleState(ServerConfig(port=0, token=token), loop)
+    view = SceneView(Scene(SceneConfig(kind="robot")).model, loop)
+    console = Console(state, scene_view=view)
+    console.start()
+    base = f"http://127.0.0.1:{console.port}"
+    try:
+        assert state.viser_url == "/viser/"
+        assert httpx.get(base + "/viser/", timeout=5).status_code == 401
+        page = httpx.get(base + "/viser/", params={"token": token}, timeout=5)
+        assert page.status_code == 200 and "<html" in page.text.lower()
+        ws_url = f"ws://127.0.0.1:{console.port}/viser/ws"
+        proto = [f"viser-v{viser.__version__}"]
+        with connect(ws_url + f"?token={token}", subprotocols=proto) as ws:
+            assert isinstance(ws.recv(timeout=10), bytes)  # viser's scene messages
+        with pytest.raises((InvalidStatus, ConnectionClosed)):  # refused before accept
+            with connect(ws_url, subprotocols=proto) as ws:
+                ws.recv(timeout=5)
+    finally:
+        console.stop()

@@ -123,6 +123,10 @@ async function main() {
   fillSelect($("inj-motion"), ui.meta.classes, ui.meta.class_names);
   fillSelect($("inj-operator"), ui.meta.operators);
   $("inj-force").addEventListener("input", () => { $("inj-force-v").textContent = (+$("inj-force").value).toFixed(1); });
+  if (status.viser_url && status.viser_url.startsWith("/")) {  // relayed behind the token
+    const ws = (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/viser/ws";
+    status.viser_url = status.viser_url + "?websocket=" + encodeURIComponent(ws);
+  }
   if (status.viser_url) {
     $("viser").src = status.viser_url; $("viser-link").href = status.viser_url;
     $("btn-3d").onclick = () => {  // hiding the 3D view frees the CPU its rendering takes
