@@ -236,3 +236,20 @@ def test_stream_sends_at_least_20_messages_a_second(client: TestClient) -> None:
     assert n >= 20
     assert {"probs", "commands", "safety", "frames", "revs"} <= set(first)
     assert msg["seq"] > first["seq"]
+
+
+def test_two_tabs_see_the_same_state_and_each_others_actions(client: TestClient) -> None:
+    with client.websocket_connect("/api/stream") as a, client.websocket_connect("/api/stream") as b:
+        a.receive_json()
+        b.receive_json()
+        client.post("/api/estop")
+
+        def latched(ws) -> dict:
+            for _ in range(50):
+                m = ws.receive_json()
+                if m["safety"]["estop"]:
+                    return m
+            raise AssertionError("the e-stop never reached this tab")
+
+        ma, mb = latched(a), latched(b)
+        assert ma["revs"] == mb["revs"]
