@@ -1,0 +1,141 @@
+import numpy as np
+import pytest
+
+from smi_console.classes import CLASS_SLUGS, class_index
+from smi_console.control.commands import EStop, Inject, Release, Teleop
+from smi_console.control.force import force_magnitude
+from smi_console.control.loop import TeleopLoop
+from smi_console.control.mapping import COMMAND_NAMES
+from smi_console.control.source import ReplaySource
+
+VX, WHEEL = COMMAND_NAMES.index("vx"), COMMAND_NAMES.index("wheel")
+
+
+class FixedClassifier:
+    """A classifier whose output the test sets (the chain after it is what is tested)."""
+
+    classes = CLASS_SLUGS
+
+    def __init__(self, left: str = "no-touch", right: str = "no-touch") -> None:
+        self.set(left, right)
+
+    def set(self, left: str, right: str) -> None:
+        self.out = np.zeros((2, len(CLASS_SLUGS)))
+        self.out[0, class_index(left)] = 1.0
+        self.out[1, class_index(right)] = 1.0
+
+    def reset(self, side=None) -> None:
+        pass
+
+    def step(self, frames):
+        return self.out.copy()
+
+
+def pressed_frames(n: int, newtons: float = 10.0) -> np.ndarray:
+    """``n`` ticks of both patches pressed with ``newtons`` spread over all pads."""
+    f = np.zeros(301, np.float32)
+    f[(np.arange(43)[:, None] * 7 + np.arange(3)).ravel()] = 0.01
+    f *= newtons / force_magnitude(f, "right")
+    return np.tile(f, (n, 2, 1))
+
+
+def make_loop(robot_scene_factory, frames, classifier):
+    return TeleopLoop(robot_scene_factory(), ReplaySource(frames), classifier)
+
+
+def yaw(quat) -> float:
+    w, x, y, z = quat
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def test_no_touch_leaves_the_robot_still(robot_scene_factory):
+    loop = make_loop(robot_scene_factory, np.zeros((200, 2, 301), np.float32), None)
+    s0 = loop.snapshot()
+    s1 = loop.run(2.0)
+    assert np.all(s1.commands == 0)
+    for side in ("left", "right"):
+        assert np.linalg.norm(s1.ee[side][0] - s0.ee[side][0]) < 0.002
+    assert np.linalg.norm(s1.base[0] - s0.base[0]) < 0.002
+    np.testing.assert_allclose(s1.gripper, s0.gripper, atol=1e-6)
+
+
+def test_frames_that_stop_zero_every_command_within_100_ms_and_one_tick(robot_scene_factory):
+    loop = make_loop(
+        robot_scene_factory, pressed_frames(100), FixedClassifier("push", "torque-right")
+    )
+    s = loop.run(1.0)
+    assert s.commands[1, VX] > 0 and s.commands[0, WHEEL] > 0
+    t_last = s.t
+    while np.any(loop.snapshot().commands != 0):
+        loop.tick()
+        assert loop.snapshot().t - t_last <= 0.1 + 0.05 + 1e-9
+    assert loop.snapshot().safety.watchdog
+    loop.run(0.5)
+    assert loop.snapshot().safety.counts == {"watchdog": 1}
+
+
+def test_a_malformed_frame_zeroes_every_command_at_the_next_control_tick(robot_scene_factory):
+    frames = pressed_frames(200)
+    frames[100, 1, 17] = np.nan
+    loop = make_loop(robot_scene_factory, frames, FixedClassifier("torque-right", "torque-right"))
+    s = loop.run(1.0)
+    assert np.all(s.commands[:, VX] > 0)
+    loop.tick()  # the malformed frame
+    while loop.seq % 5:
+        loop.tick()
+    s = loop.snapshot()
+    assert np.all(s.commands == 0) and s.safety.malformed
+    assert s.safety.counts == {"malformed": 1}
+    assert loop.run(0.5).commands[1, VX] > 0  # recovers after good frames
+
+
+def test_estop_latches_until_released_and_teleop_off_sends_nothing(robot_scene_factory):
+    loop = make_loop(robot_scene_factory, pressed_frames(500), FixedClassifier("pull", "pull"))
+    assert loop.run(0.5).commands[0, WHEEL] < 0
+    loop.submit(EStop())
+    for _ in range(3):
+        s = loop.run(0.3)
+        assert np.all(s.commands == 0) and s.safety.estop
+    loop.submit(Release())
+    assert loop.run(0.5).commands[0, WHEEL] < 0
+    loop.submit(Teleop(False))
+    s = loop.run(0.2)
+    assert np.all(s.commands == 0) and np.any(s.commands_raw != 0)
+    assert s.safety.counts == {"estop": 1, "release": 1}
+
+
+def test_push_on_both_patches_drives_forward_and_opposite_pushes_turn(robot_scene_factory):
+    clf = FixedClassifier("push", "push")
+    loop = make_loop(robot_scene_factory, pressed_frames(400), clf)
+    s0 = loop.snapshot()
+    s1 = loop.run(2.0)
+    heading = yaw(s0.base[1])
+    moved = s1.base[0] - s0.base[0]
+    forward = moved @ np.array([np.cos(heading), np.sin(heading), 0.0])
+    assert forward > 0.05 and abs(yaw(s1.base[1]) - heading) < 0.05
+    clf.set("push", "pull")  # left wheel forward, right wheel back: turn right (clockwise)
+    s2 = loop.run(2.0)
+    assert yaw(s2.base[1]) - yaw(s1.base[1]) < -0.2
+    assert np.linalg.norm(s2.base[0][:2] - s1.base[0][:2]) < 0.5 * forward
+
+
+def test_the_pseudo_force_scales_the_command(robot_scene_factory):
+    speeds = []
+    for newtons in (4.0, 8.0):
+        loop = make_loop(
+            robot_scene_factory, pressed_frames(100, newtons), FixedClassifier(right="torque-left")
+        )
+        speeds.append(-loop.run(0.6).commands[1, VX])
+    cfg = loop.config.mapping
+    k, dz = cfg.gains[VX], cfg.deadzones[VX]
+    np.testing.assert_allclose(speeds, [k * 4 - dz, k * 8 - dz], rtol=1e-3)
+
+
+def test_snapshots_are_read_only_and_bad_intents_do_not_stop_the_loop(robot_scene_factory):
+    loop = make_loop(robot_scene_factory, pressed_frames(50), None)
+    loop.submit(Inject(("right",), "push"))  # a replay cannot inject
+    s = loop.run(0.1)
+    assert "cannot perform Inject" in s.last_error
+    with pytest.raises(ValueError):
+        s.commands[0, 0] = 1.0
+    assert loop.history(5).shape == (5, 2, 301)
