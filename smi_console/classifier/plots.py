@@ -28,7 +28,12 @@ def learning_curve_png(history: Sequence[dict[str, Any]], path: str | Path) -> P
     ax.set_ylabel("loss per trajectory")
     ax2 = ax.twinx()
     ax2.plot(ep, [h["train_acc"] for h in history], color="tab:blue", label="train ACC")
-    ax2.plot(ep, [h["val_acc"] for h in history], color="tab:orange", label="validation ACC")
+    ax2.plot(
+        ep,
+        [np.nan if h["val_acc"] is None else h["val_acc"] for h in history],
+        color="tab:orange",
+        label="validation ACC",
+    )
     ax2.set_ylim(0.0, 1.0)
     ax2.set_ylabel("ACC (eq. 11)")
     lines = ax.get_lines() + ax2.get_lines()

@@ -262,7 +262,7 @@ def fit(
             run.cancelled = True
             break
         run.epoch = epoch
-        run.history.append(dataclasses.asdict(report))
+        run.history.append(_json_safe(dataclasses.asdict(report)))
         info = saver.save(model, info, optimizer, run)
         if callback is not None:
             callback(report)
@@ -280,6 +280,11 @@ def fit(
         device=str(device),
         seconds=time.perf_counter() - t_start,
     )
+
+
+def _json_safe(d: dict[str, Any]) -> dict[str, Any]:
+    """NaN (no validation data) becomes ``None``: strict JSON readers reject NaN."""
+    return {k: None if isinstance(v, float) and np.isnan(v) else v for k, v in d.items()}
 
 
 def _check_compatible(
@@ -302,13 +307,13 @@ def _check_compatible(
 def _metrics(run: RunState) -> dict[str, Any]:
     if not run.history:
         return {"epochs": 0, "cancelled": run.cancelled}
-    val = [h["val_acc"] for h in run.history]
+    val = [np.nan if h["val_acc"] is None else h["val_acc"] for h in run.history]
     best = int(np.nanargmax(val)) if not np.all(np.isnan(val)) else len(val) - 1
     return {
         "epochs": run.epoch,
         "val_acc": run.history[-1]["val_acc"],
         "train_acc": run.history[-1]["train_acc"],
-        "best_val_acc": val[best],
+        "best_val_acc": run.history[best]["val_acc"],
         "best_epoch": run.history[best]["epoch"],
         "train_seconds": float(sum(h["seconds"] + h["eval_seconds"] for h in run.history)),
         "cancelled": run.cancelled,

@@ -41,3 +41,14 @@ def trained(tmp_path_factory, tiny):
 
 def rand_frames(shape, seed=0) -> np.ndarray:
     return np.random.default_rng(seed).random(shape).astype(np.float32)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_torch_thread():
+    """Small models run fastest on one thread (and do not thrash a busy machine)."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)
