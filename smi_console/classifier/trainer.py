@@ -317,7 +317,18 @@ def _metrics(run: RunState) -> dict[str, Any]:
         "best_epoch": run.history[best]["epoch"],
         "train_seconds": float(sum(h["seconds"] + h["eval_seconds"] for h in run.history)),
         "cancelled": run.cancelled,
+        **_time_to(run.history, 0.95),
     }
+
+
+def _time_to(history: list[dict[str, Any]], level: float) -> dict[str, Any]:
+    """Epoch and cumulative seconds (updates + validation) when val ACC first reaches ``level``."""
+    elapsed = 0.0
+    for h in history:
+        elapsed += h["seconds"] + h["eval_seconds"]
+        if h["val_acc"] is not None and h["val_acc"] >= level:
+            return {"epoch_to_val_acc_95": h["epoch"], "seconds_to_val_acc_95": elapsed}
+    return {"epoch_to_val_acc_95": None, "seconds_to_val_acc_95": None}
 
 
 @dataclass(frozen=True)
