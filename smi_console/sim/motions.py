@@ -140,8 +140,11 @@ def _grab_posture(close: float) -> Posture:
     return Posture(flex, curl, 1.8 + 0.4 * close)
 
 
+GRAB_SHIFT_M = 0.015  # grab: how far the gripping hand tries to move the patch (m)
+GRAB_TILT_DEG = 10.0  # grab: tilt toward the named direction (deg)
+GRAB_TWIST_DEG = 18.0  # grab clock/anticlock: twist about the normal (deg)
 _GRAB_Y = -0.0135  # palm centre: fingertips and thumb tip then land ~47 mm above/below the centre
-_GRAB_Z = 0.043  # palm height while gripping (just inside the proximity range)
+_GRAB_Z = 0.040  # palm height while gripping (just inside the proximity range)
 
 
 def _grab(direction: str) -> Program:
@@ -153,11 +156,11 @@ def _grab(direction: str) -> Program:
         rot = _yaw(p)
         shift = np.zeros(3)
         if direction in TWISTS:
-            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(12.0) * act])
+            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(GRAB_TWIST_DEG) * act])
         else:
             d = DIRECTIONS[direction]
-            shift[:2] = 0.01 * act * d
-            rot = rot + np.deg2rad(6.0) * act * np.array([-d[1], d[0], 0.0])
+            shift[:2] = GRAB_SHIFT_M * act * d
+            rot = rot + np.deg2rad(GRAB_TILT_DEG) * act * np.array([-d[1], d[0], 0.0])
         return HandCommand(_edge_base(p, _GRAB_Y, z) + shift, rot, _grab_posture(close), None)
 
     return program
