@@ -15,8 +15,8 @@ the start of the target motion.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Protocol
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import mujoco
 import numpy as np
@@ -27,8 +27,11 @@ from smi_console.sim.motions import HandCommand, get_motion, mirror_command, smo
 from smi_console.sim.operators import MotionParams
 from smi_console.skin.frame import FRAME_WIDTH, Side
 
+if TYPE_CHECKING:
+    from smi_console.sim.scene import Scene, SceneConfig
 
-def performer_scene(config, profile: HandProfile = HandProfile()):  # noqa: ANN001, ANN201
+
+def performer_scene(config: SceneConfig, profile: HandProfile = HandProfile()) -> Scene:
     """A :class:`~smi_console.sim.scene.Scene` from ``config`` with the operator hand attached.
 
     The hand is mirrored (a left hand) on a left-patch bench, so the left patch sees the
@@ -108,7 +111,6 @@ class Schedule:
 class _State:
     depth: float = 0.0
     frozen: HandCommand | None = None
-    tremor: np.ndarray = field(default_factory=lambda: np.zeros((3, 4)))
 
 
 def _quat(rotvec: np.ndarray) -> np.ndarray:
