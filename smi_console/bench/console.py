@@ -204,8 +204,11 @@ def run(args: argparse.Namespace) -> dict:
             clients = (_BrowserClients if kind == "browser" else _WsClients)(console, 1)
             try:
                 time.sleep(2.0)
+                e0 = console.state.jobs.status()["epoch"]
                 r = _measure(console, seconds)
-                r["retrain state"] = console.state.jobs.status()["state"]
+                st = console.state.jobs.status()
+                r["retrain state"] = st["state"]
+                r["retrain epochs in the window"] = st["epoch"] - e0
                 result["1 client + retrain"] = r
             finally:
                 clients.close()

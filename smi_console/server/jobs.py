@@ -42,6 +42,8 @@ def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int
     threads, nice = limits
     try:
         os.nice(nice)
+        if hasattr(os, "SCHED_IDLE"):  # Linux: run only on CPU time nobody else wants
+            os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
     except OSError:
         pass
     os.environ["OMP_NUM_THREADS"] = str(threads)
@@ -72,7 +74,8 @@ class TrainingJobs:
         registry: where finished models are registered.
         target: ``"module:function"`` of the trainer (see module docstring).
         threads: torch threads of the training process.
-        nice: niceness increment of the training process.
+        nice: niceness increment of the training process (on Linux it also runs under
+            ``SCHED_IDLE``, so it only gets CPU time the live loop and the server leave).
         on_change: called (from the monitor thread) whenever the status changes.
     """
 

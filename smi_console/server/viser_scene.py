@@ -10,6 +10,8 @@ latest immutable view at fixed rates.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import socket
 import threading
 import time
@@ -83,7 +85,10 @@ class SceneView:
         import viser
 
         port = self.port or free_port(host)
-        self.server = viser.ViserServer(host=host, port=port, label="SMI Console", verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own URL box
+            self.server = viser.ViserServer(
+                host=host, port=port, label="SMI Console", verbose=False
+            )
         self.port = int(self.server.get_port())
         self._build()
         self._stop.clear()
@@ -101,7 +106,8 @@ class SceneView:
             self._thread.join(timeout=5.0)
             self._thread = None
         if self.server is not None:
-            self.server.stop()
+            with contextlib.redirect_stdout(io.StringIO()):
+                self.server.stop()
             self.server = None
 
     def _build(self) -> None:

@@ -31,11 +31,19 @@ if TYPE_CHECKING:
     from smi_console.sim.scene import Scene, SceneConfig
 
 
-def performer_scene(config: SceneConfig, profile: HandProfile = HandProfile()) -> Scene:
+def performer_scene(
+    config: SceneConfig, profile: HandProfile = HandProfile(), *, hand_side: Side | None = None
+) -> Scene:
     """A :class:`~smi_console.sim.scene.Scene` from ``config`` with the operator hand attached.
 
-    The hand is mirrored (a left hand) on a left-patch bench, so the left patch sees the
-    mirror image of what the right one sees.
+    The hand is a left hand (the mirror image) when it works on the left patch, so the
+    left patch sees the mirror image of what the right one sees.
+
+    Args:
+        config: the scene (bench or robot).
+        profile: the operator's hand.
+        hand_side: the patch the hand will work on; default ``config.side`` for a bench,
+            ``"right"`` for the robot.
 
     Fingertips that land between the 7 mm force pads rest partly on the bare plate,
     whose load no sensor reads (the patch model has no cell covers); the force loop then
@@ -45,8 +53,9 @@ def performer_scene(config: SceneConfig, profile: HandProfile = HandProfile()) -
     from smi_console.sim.scene import Scene, build_spec
 
     spec = build_spec(config)
-    mirror = config.kind == "bench" and config.side == "left"
-    attach_hand(spec, profile, mirror=mirror)
+    if hand_side is None:
+        hand_side = config.side if config.kind == "bench" else "right"
+    attach_hand(spec, profile, mirror=hand_side == "left")
     return Scene(config, spec)
 
 
