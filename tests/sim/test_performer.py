@@ -60,3 +60,14 @@ def test_trick_two_starts_in_the_prior_motion_and_ends_in_the_target(performers)
 def test_schedule_rejects_an_onset_without_a_prior_motion():
     with pytest.raises(ConfigError, match="onset"):
         Schedule("push", OP.draw(np.random.default_rng(0)), onset=10)
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_the_hand_works_on_either_patch_of_the_full_robot(side):
+    scene = performer_scene(SceneConfig(kind="robot"), OP.hand, hand_side=side)
+    performer = Performer(scene, side)
+    rng = np.random.default_rng(2)
+    frames = _cells(performer.perform(Schedule("push", OP.draw(rng)), rng, steps=150))
+    assert frames[100:, :, :3].sum(axis=(1, 2)).min() * 3.0 > 3.0  # newtons on the pads
+    other = "right" if side == "left" else "left"
+    assert scene.readout(other).pad_forces(scene.data).sum() == 0.0
