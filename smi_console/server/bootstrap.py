@@ -13,7 +13,7 @@ from smi_console.server.console import Console
 from smi_console.server.dataset import Dataset
 from smi_console.server.idle import IdleLoop
 from smi_console.server.jobs import TrainingJobs
-from smi_console.server.registry import ModelRegistry
+from smi_console.server.registry import ModelRegistry, normalize_metrics
 from smi_console.server.state import ConsoleState
 
 log = logging.getLogger(__name__)
@@ -38,7 +38,8 @@ def shipped_model_dir() -> Path | None:
 
 def _model_metrics(folder: Path) -> dict:
     try:
-        return dict(json.loads((folder / "model.json").read_text()).get("metrics") or {})
+        doc = json.loads((folder / "model.json").read_text())
+        return normalize_metrics(dict(doc.get("metrics") or {}))
     except (OSError, ValueError):
         return {}
 

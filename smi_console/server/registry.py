@@ -29,6 +29,27 @@ from smi_console.errors import ModelError, UnknownNameError
 _FILE = "registry.json"
 
 
+def normalize_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
+    """Metrics as the console shows them: ``acc``, ``per_class`` (class order), ``confusion``.
+
+    Accepts the console's own retrain metrics and a checkpoint's ``model.json`` metrics
+    (``val_acc`` and a ``validation`` block with ``per_class_acc`` by slug).
+    """
+    from smi_console.classes import CLASS_SLUGS
+
+    out = dict(metrics)
+    val = metrics.get("validation") if isinstance(metrics.get("validation"), dict) else {}
+    if out.get("acc") is None:
+        out["acc"] = val.get("acc", metrics.get("val_acc", metrics.get("best_val_acc")))
+    if out.get("per_class") is None:
+        pc = metrics.get("per_class_acc") or val.get("per_class_acc")
+        if isinstance(pc, dict):
+            out["per_class"] = [pc.get(c) for c in CLASS_SLUGS]
+    if out.get("confusion") is None and val.get("confusion") is not None:
+        out["confusion"] = val["confusion"]
+    return out
+
+
 @dataclass(frozen=True)
 class ModelVersion:
     """One registered model.

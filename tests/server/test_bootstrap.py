@@ -36,10 +36,10 @@ def test_console_without_simulation_creates_its_folders(tmp_path: Path) -> None:
 def test_a_given_model_folder_is_registered_and_activated(tmp_path: Path) -> None:
     src = tmp_path / "given"
     src.mkdir()
-    (src / "model.json").write_text('{"metrics": {"val_acc": 0.9}}')
+    (src / "model.json").write_text('{"metrics": {"acc": 0.9}}')
     reg = prepare_registry(tmp_path / "models", str(src))
     act = reg.active()
-    assert act is not None and act.metrics == {"val_acc": 0.9}
+    assert act is not None and act.metrics["acc"] == 0.9
     assert Path(act.path) != src and (Path(act.path) / "model.json").is_file()
     assert prepare_registry(tmp_path / "models", act.version).active() == act
     with pytest.raises(UnknownNameError, match="v0001"):
@@ -56,3 +56,15 @@ def test_non_loopback_console_generates_a_token_and_puts_it_in_the_url(tmp_path:
         assert con.state.token and con.url.endswith(f"?token={con.state.token}")
     finally:
         con.stop()
+
+
+def test_checkpoint_metrics_are_normalised_for_the_page() -> None:
+    from smi_console.classes import CLASS_SLUGS
+    from smi_console.server.registry import normalize_metrics
+
+    m = normalize_metrics(
+        {"val_acc": 0.8, "validation": {"acc": 0.75, "per_class_acc": {"push": 0.5}}}
+    )
+    assert m["acc"] == 0.75
+    assert len(m["per_class"]) == 17 and m["per_class"][CLASS_SLUGS.index("push")] == 0.5
+    assert normalize_metrics({"val_acc": 0.8})["acc"] == 0.8

@@ -114,7 +114,15 @@ class Flow:
         old = ds.get(tid)[1]["label"]
         page.select_option(row, "pull")
         _until(lambda: ds.get(tid)[1]["label"] == "pull", 5, "the relabel")
-        self.shot("03-relabelled")
+        page.click(f"#traj-table tr[data-id='{tid}'] button.play")  # playback with a scrubber
+        page.wait_for_selector("#playback:not(.hidden)")
+        page.fill("#pb-scrub", "200")
+        page.dispatch_event("#pb-scrub", "input")
+        assert f"#{tid} pull" in page.inner_text("#pb-info") and "201/375" in page.inner_text(
+            "#pb-info"
+        )
+        self.shot("03-relabelled-playback")
+        page.click("#pb-close")
         page.wait_for_selector(row)
         page.select_option(row, old)
         _until(lambda: ds.get(tid)[1]["label"] == old, 5, "the relabel back")
