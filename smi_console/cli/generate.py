@@ -19,7 +19,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--out", required=True, help="dataset directory (created, or appended to)")
     p.add_argument(
-        "--per-class", type=int, default=None, help="trajectories per class (default: 1038 in all)"
+        "--per-class",
+        type=int,
+        default=None,
+        help="trajectories per class (default: the paper scale, 1038 over the 17 classes; 61 per class for a subset)",
     )
     p.add_argument("--classes", default=None, help="comma-separated class slugs (default: all 17)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")

@@ -37,8 +37,8 @@ class GenerateConfig:
     """What to generate.
 
     Attributes:
-        per_class: trajectories per class; ``None`` = the paper's 1038 in all, balanced
-            over the chosen classes (61 or 62 each for 17 classes).
+        per_class: trajectories per class; ``None`` = the paper's scale: 1038 in all,
+            balanced over the 17 classes (61 or 62 each), or 61 each for a subset.
         classes: class slugs to generate.
         support: patch support of every trajectory.
         operators: operator profiles, used in turn within each class.
@@ -89,6 +89,8 @@ class GenerateConfig:
         n = len(self.classes)
         if self.per_class is not None:
             return {c: self.per_class for c in self.classes}
+        if set(self.classes) != set(CLASS_SLUGS):  # a subset: the paper's count per class
+            return {c: PAPER_TOTAL // len(CLASS_SLUGS) for c in self.classes}
         base, extra = divmod(PAPER_TOTAL, n)
         return {c: base + (i < extra) for i, c in enumerate(self.classes)}
 

@@ -27,6 +27,7 @@ def test_default_is_the_papers_1038_trajectories_balanced_over_17_classes():
     per_op = Counter(j.operator for j in jobs)
     assert max(per_op.values()) - min(per_op.values()) <= 17
     assert [j.label for j in jobs[:17]] == list(CLASS_SLUGS)  # classes interleaved
+    assert GenerateConfig(classes=("push", "pull")).class_counts() == {"push": 61, "pull": 61}
 
 
 def test_config_rejects_unknown_names_and_bad_counts():
