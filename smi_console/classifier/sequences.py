@@ -29,7 +29,11 @@ class Sequences:
         return int(self.x.shape[0])
 
     def subset(self, idx: np.ndarray) -> Sequences:
-        """The trajectories at ``idx`` (a copy of their rows)."""
+        """The trajectories at ``idx``; a view when ``idx`` is a contiguous ascending range."""
+        idx = np.asarray(idx, dtype=np.int64)
+        if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+            sl = slice(int(idx[0]), int(idx[0]) + idx.size)
+            return Sequences(self.x[sl], self.y[sl], self.lengths[sl])
         return Sequences(self.x[idx], self.y[idx], self.lengths[idx])
 
 
