@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import threading
 from pathlib import Path
 
@@ -46,14 +47,17 @@ def run(args: argparse.Namespace) -> int:
     console = build_console(
         ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)
     )
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     url = console.start()
     for b in console.state.extra_status()["banners"]:
         print(f"note: {b}")
     print(f"SMI Console: {url}", flush=True)
     try:
-        threading.Event().wait()
-    except KeyboardInterrupt:
-        pass
+        while not stop.wait(0.5):
+            pass
     finally:
+        print("stopping", flush=True)
         console.stop()
     return 0
