@@ -35,6 +35,36 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(s.getsockname()[1])
 
 
+def local_poses(
+    xpos: np.ndarray, xquat: np.ndarray, parent: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Body poses relative to their parent body, from world poses (vectorised).
+
+    Args:
+        xpos: ``(nbody, 3)`` world positions.
+        xquat: ``(nbody, 4)`` world orientations (wxyz, unit).
+        parent: ``(nbody,)`` parent body ids (the world's parent is itself).
+    """
+    qp = xquat[parent]
+    conj = qp * np.array([1.0, -1.0, -1.0, -1.0])
+    d = xpos - xpos[parent]
+    # rotate d by conj(qp): v' = v + 2 w (u x v) + 2 u x (u x v), with (w, u) = conj(qp)
+    w, u = conj[:, :1], conj[:, 1:]
+    t = 2.0 * np.cross(u, d)
+    pos = d + w * t + np.cross(u, t)
+    a, b = conj, xquat
+    quat = np.stack(
+        [
+            a[:, 0] * b[:, 0] - a[:, 1] * b[:, 1] - a[:, 2] * b[:, 2] - a[:, 3] * b[:, 3],
+            a[:, 0] * b[:, 1] + a[:, 1] * b[:, 0] + a[:, 2] * b[:, 3] - a[:, 3] * b[:, 2],
+            a[:, 0] * b[:, 2] - a[:, 1] * b[:, 3] + a[:, 2] * b[:, 0] + a[:, 3] * b[:, 1],
+            a[:, 0] * b[:, 3] + a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1] + a[:, 3] * b[:, 0],
+        ],
+        axis=1,
+    )
+    return pos, quat
+
+
 def _mat_to_wxyz(mat: np.ndarray) -> np.ndarray:
     q = np.zeros(4)
     mujoco.mju_mat2Quat(q, np.asarray(mat, np.float64).reshape(9))
@@ -123,16 +153,15 @@ class SceneView:
         look = d.xpos[torso] if torso >= 0 else np.array([0.0, 0.0, 0.8])
         srv.initial_camera.look_at = tuple(look)
         srv.initial_camera.position = tuple(look + np.array([2.2, -1.9, 0.9]))
+        # Body nodes nest like the kinematic tree, so a moving base is one update, not 26.
+        self._parent = np.asarray(m.body_parentid)
+        lpos, lquat = local_poses(d.xpos, d.xquat, self._parent)
         for b in range(1, m.nbody):
-            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
             self._bodies[b] = srv.scene.add_frame(
-                f"/robot/{name}", show_axes=False, position=d.xpos[b], wxyz=d.xquat[b]
+                self._path(b), show_axes=False, position=lpos[b], wxyz=lquat[b]
             )
         for i, bm in enumerate(body_meshes(m, skip=("left_cell", "right_cell"))):
-            if bm.body == 0:
-                parent = "/world"
-            else:
-                parent = f"/robot/{mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bm.body)}"
+            parent = "/world" if bm.body == 0 else self._path(bm.body)
             srv.scene.add_mesh_simple(
                 f"{parent}/mesh{i}",
                 bm.vertices,
@@ -155,7 +184,7 @@ class SceneView:
                 pos.append(rb.T @ (d.site_xpos[sid] - d.xpos[bid]) + local_r[:, 2] * 0.004)
                 quats.append(_mat_to_wxyz(local_r))
             handle = srv.scene.add_batched_meshes_simple(
-                f"/robot/{side}_patch_body/heatmap",
+                f"{self._path(bid)}/heatmap",
                 verts,
                 faces,
                 batched_wxyzs=np.asarray(quats, np.float32),
@@ -172,6 +201,14 @@ class SceneView:
         def _(_: Any) -> None:
             self.modality = gui.value  # the publisher picks it up
             self._sent_colors.clear()
+
+    def _path(self, body: int) -> str:
+        """Scene-node path of ``body``: ``/robot/<root>/.../<body>``."""
+        m, parts = self.model, []
+        while body > 0:
+            parts.append(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or f"body{body}")
+            body = int(m.body_parentid[body])
+        return "/robot/" + "/".join(reversed(parts))
 
     def _poker(self, side: str) -> Callable[[Any], None]:
         def on_click(event: Any) -> None:
@@ -213,8 +250,8 @@ class SceneView:
                 next_t = time.perf_counter()
 
     def _update_poses(self, view: Any) -> None:
-        if view.xpos is not None and view.xquat is not None:
-            pose = np.hstack([view.xpos, view.xquat])
+        if view.xpos is not None and view.xquat is not None and len(view.xpos) == len(self._parent):
+            pose = np.hstack(local_poses(view.xpos, view.xquat, self._parent))
             for b, h in self._bodies.items():
                 if b >= len(pose):
                     break

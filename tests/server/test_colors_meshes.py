@@ -72,3 +72,18 @@ def test_hexagon_cell_is_flat_and_of_the_given_radius() -> None:
     assert np.linalg.norm(v[:6, :2], axis=1) == pytest.approx(np.full(6, 0.01))
     assert np.ptp(v[:, 2]) == pytest.approx(0.002)
     assert f.max() == len(v) - 1
+
+
+def test_local_poses_recover_the_model_body_frames() -> None:
+    from smi_console.server.viser_scene import local_poses
+
+    xml = """<mujoco><worldbody>
+      <body name="a" pos="1 0 0" quat="0.7071068 0 0 0.7071068"><geom size="0.1"/>
+        <body name="b" pos="0 2 0" quat="0.7071068 0.7071068 0 0"><geom size="0.1"/></body>
+      </body></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    pos, quat = local_poses(d.xpos, d.xquat, np.asarray(m.body_parentid))
+    np.testing.assert_allclose(pos[1:], m.body_pos[1:], atol=1e-9)
+    np.testing.assert_allclose(quat[1:], m.body_quat[1:], atol=1e-7)
