@@ -50,7 +50,7 @@ class HandProfile:
     thumb_length: float = 0.062  # thumb root to tip (m)
     finger_radius: float = 0.0085  # capsule radius of the proximal finger segments (m)
     palm_mass: float = 0.33  # kg; the whole hand weighs about palm + 0.2 kg
-    finger_kp: float = 1.2  # finger joint servo stiffness (N m / rad): sets pinch force
+    finger_kp: float = 2.4  # finger joint servo stiffness (N m / rad): sets pinch force
     weld_timeconst: float = 0.03  # soft weld time constant (s): how stiffly the arm follows
 
     def __post_init__(self) -> None:

@@ -133,10 +133,18 @@ def _torque(direction: str) -> Program:
     return program
 
 
+# Fingertips on a line about 58 mm beyond the palm centre and 46 mm below it (an average
+# hand): each finger has its own flexion, so the short little finger reaches too.
+_GRIP_FLEX = np.array([0.6, 0.5, 0.55, 0.9, 0.85])
+_GRIP_CURL = np.array([0.9, 1.05, 1.0, 0.5, 0.95])
+_OPEN_FLEX = np.full(5, 0.2)
+_OPEN_CURL = np.array([0.4, 0.4, 0.4, 0.4, 0.3])
+
+
 def _grab_posture(close: float) -> Posture:
     """Open hand (0) to fingertips on the upper cells and thumb tip on the lower ones (1)."""
-    flex = np.array([0.2, 0.2, 0.2, 0.2, 0.2]) + close * np.array([0.3, 0.3, 0.3, 0.3, 0.65])
-    curl = np.array([0.4, 0.4, 0.4, 0.4, 0.3]) + close * np.array([0.65, 0.65, 0.65, 0.65, 0.65])
+    flex = _OPEN_FLEX + close * (_GRIP_FLEX - _OPEN_FLEX)
+    curl = _OPEN_CURL + close * (_GRIP_CURL - _OPEN_CURL)
     return Posture(flex, curl, 1.8 + 0.4 * close)
 
 
@@ -201,7 +209,9 @@ def _push(t: float, p: MotionParams) -> HandCommand:
     return HandCommand(_base(p, 0.0, 0.01, z), _yaw(p) + tilt, _HEEL, force)
 
 
-_HOOK = Posture(np.array([0.5, 0.5, 0.5, 0.5, -0.3]), np.array([1.05, 1.05, 1.05, 1.05, 0.0]), 0.2)
+_HOOK = Posture(
+    np.concatenate([_GRIP_FLEX[:4], [-0.3]]), np.concatenate([_GRIP_CURL[:4], [0.0]]), 0.2
+)
 
 
 def _pull(t: float, p: MotionParams) -> HandCommand:
