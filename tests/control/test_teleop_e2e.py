@@ -1,0 +1,178 @@
+"""End to end: the simulated hand performs each motion on a robot patch, a classifier
+classifies live, and the robot must move the documented way (docs/teleop.md).
+
+Two classifiers run the same session:
+
+* ``oracle`` knows the injected motion (while the hand touches the patch): it isolates
+  the chain after the classifier (hand physics, skin, F_t, mapping, safety, IK, wheels,
+  grippers) and must pass exactly;
+* ``trained``: a real streaming classifier, from ``$SMI_TELEOP_MODEL`` if set, otherwise a
+  small model trained in the fixture on a small dataset made by the generator. The small
+  model does not recognise every motion (68 training trajectories), so with it the
+  checks are expected failures (non-strict xfail) and the result is reported, not hidden.
+"""
+
+import os
+
+import numpy as np
+import pytest
+
+from smi_console.bench.loop import OracleClassifier
+from smi_console.classes import CLASS_SLUGS, NO_TOUCH
+from smi_console.control.commands import Inject, ResetScene, StopInject
+from smi_console.control.frames import twist_in_base
+from smi_console.control.loop import TeleopLoop
+from smi_console.control.mapping import COMMAND_NAMES, MappingConfig
+from smi_console.control.sim_source import SimSource, build_teleop_scene
+
+pytestmark = pytest.mark.slow
+
+MOTION_S = 2.0
+MAPPING = MappingConfig.load()
+MOVING = tuple(s for s in CLASS_SLUGS if s != NO_TOUCH)
+# motion -> (command index, sign) from the packaged mapping table
+EXPECTED = {
+    **{p: (i, +1) for i, p in enumerate(MAPPING.positive)},
+    **{n: (i, -1) for i, n in enumerate(MAPPING.negative)},
+}
+SIDE_OF = {m: ("right", "left")[i % 2] for i, m in enumerate(MOVING)}  # both patches used
+
+
+SMALL_MODEL_NOTE = (
+    "small fixture-trained classifier (4 trajectories per class) does not recognise every "
+    "motion; set SMI_TELEOP_MODEL to a model trained on the default dataset"
+)
+
+
+def _small_trained_classifier():
+    from smi_console.classifier import ModelConfig, StreamingClassifier, TrainConfig, fit
+    from smi_console.data.generate import GenerateConfig, iter_generate
+
+    gen = GenerateConfig(
+        per_class=4, steps=250, workers=2, operators=("alice",), seed=0, prior_probability=0.0
+    )
+    data = list(iter_generate(gen))
+    x = np.stack([d[0] for d in data])
+    y = np.array([CLASS_SLUGS.index(d[1].label) for d in data])
+    result = fit(
+        x,
+        y,
+        config=TrainConfig(
+            epochs=60,
+            batch_size=16,
+            lr=3e-3,
+            gamma=0.0,
+            progress=False,
+            threads=1,
+            precision="fp32",
+            val_fraction=0.2,
+        ),
+        model_config=ModelConfig(encoder=(64,), hidden=64, classifier=(64,), predictor=(16,)),
+    )
+    return StreamingClassifier(result.model, result.info)
+
+
+def _run_session(make_classifier):
+    """Every motion once for MOTION_S seconds, with a pause between; per-motion records."""
+    scene = build_teleop_scene(seed=4)
+    source = SimSource(scene, seed=4)
+    loop = TeleopLoop(scene, source, make_classifier(source))
+    loop.run(0.5)
+    records = {}
+    for motion in (*MOVING, NO_TOUCH):
+        side = SIDE_OF.get(motion, "right")
+        start = loop.snapshot()
+        loop.submit(Inject((side,), motion, 1.0, MOTION_S))
+        cmds = []
+        for _ in range(int(MOTION_S / 0.01)):
+            cmds.append(loop.tick().commands)
+        records[motion] = (side, start, loop.snapshot(), np.array(cmds))
+        loop.submit(StopInject())
+        loop.submit(ResetScene())  # every motion starts from home
+        loop.run(0.3)
+    return records
+
+
+_SESSIONS: dict[str, tuple[dict, bool]] = {}
+
+
+@pytest.fixture(params=["oracle", "trained"])
+def session(request):
+    """(records, strict) of the oracle or the trained-classifier session."""
+    kind = request.param
+    if kind not in _SESSIONS:
+        if kind == "oracle":
+            _SESSIONS[kind] = (_run_session(OracleClassifier), True)
+        else:
+            from smi_console.classifier import StreamingClassifier
+
+            path = os.environ.get("SMI_TELEOP_MODEL")
+            clf = StreamingClassifier.load(path) if path else _small_trained_classifier()
+            _SESSIONS[kind] = (_run_session(lambda _source: clf), bool(path))
+    records, strict = _SESSIONS[kind]
+    if not strict:
+        request.node.add_marker(pytest.mark.xfail(reason=SMALL_MODEL_NOTE, strict=False))
+    return records
+
+
+def _yaw(quat) -> float:
+    w, x, y, z = quat
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def _side_row(side: str) -> int:
+    return 0 if side == "left" else 1
+
+
+@pytest.mark.parametrize("motion", MOVING)
+def test_each_motion_drives_its_own_command_in_the_documented_direction(session, motion):
+    side, start, end, cmds = session[motion]
+    k = _side_row(side)
+    i, sign = EXPECTED[motion]
+    sat = np.asarray(MAPPING.saturations)
+    norm = cmds[len(cmds) // 2 :, k] / sat  # second half: the motion in full swing
+    mean = norm.mean(axis=0)
+    assert sign * mean[i] > 0.25, f"{COMMAND_NAMES[i]} {mean[i]:+.2f} of saturation"
+    others = np.delete(mean, i)
+    assert np.all(np.abs(others) < 0.5 * abs(mean[i])), dict(zip(COMMAND_NAMES, mean.round(2)))
+    assert np.all(cmds[:, 1 - k] == 0)  # the other side does not move
+
+
+@pytest.mark.parametrize("motion", MOVING)
+def test_each_motion_moves_the_robot_the_documented_way(session, motion):
+    side, start, end, _ = session[motion]
+    i, sign = EXPECTED[motion]
+    name = COMMAND_NAMES[i]
+    if name in ("vx", "vy", "vz"):
+        unit = np.zeros(8)
+        unit[i] = sign
+        direction = twist_in_base(unit, side)[:3]  # base axes; the base does not turn here
+        moved = end.ee[side][0] - start.ee[side][0]
+        along = moved @ direction
+        assert along > 0.03
+        # the largest component; forward from home the arm is near full reach, so the IK
+        # also rises a little to go on (up to ~0.5 of the forward motion)
+        assert np.all(np.abs(moved - along * direction) < along)
+    elif name in ("wx", "wy", "wz"):
+        moved = np.linalg.norm(end.ee[side][0] - start.ee[side][0])
+        q0, q1 = start.ee[side][1], end.ee[side][1]
+        angle = 2 * np.arccos(min(1.0, abs(float(np.dot(q0, q1)))))
+        assert angle > 0.1 and moved < 0.03
+    elif name == "gripper":
+        k = _side_row(side)
+        assert sign * (end.gripper[k] - start.gripper[k]) > 0.004
+    else:  # one wheel turns the base: the right one forward turns it left, and so on
+        k = _side_row(side)
+        turn = _yaw(end.base[1]) - _yaw(start.base[1])
+        left_turn = +1 if side == "right" else -1
+        # small: the robot's casters drag (their condim 1 loses to the floor's condim 3)
+        assert sign * left_turn * turn > 0.01
+        assert sign * end.wheel[k] > 0
+
+
+def test_no_touch_leaves_the_robot_still(session):
+    side, start, end, cmds = session[NO_TOUCH]
+    assert np.all(cmds == 0)
+    for s in ("left", "right"):
+        assert np.linalg.norm(end.ee[s][0] - start.ee[s][0]) < 0.005
+    assert np.linalg.norm(end.base[0] - start.base[0]) < 0.005
