@@ -26,6 +26,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--model", default=None, help="model folder or registry version to activate")
     p.add_argument("--token", default=None, help="access token (generated for non-loopback hosts)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
+    p.add_argument(
+        "--train-priority",
+        choices=("idle", "nice"),
+        default="idle",
+        help="idle: retraining only uses CPU the live loop leaves; nice: niceness +10 only",
+    )
     p.add_argument("--no-viser", action="store_true", help="do not start the 3D view")
     p.add_argument("--no-sim", action="store_true", help="no physics: an idle loop (API work)")
     return p
@@ -43,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
         data_dir=args.data,
         models_dir=args.models,
         viser=not args.no_viser,
+        train_priority=args.train_priority,
     )
     console = build_console(
         ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)

@@ -105,7 +105,9 @@ def build_console(opts: ServeOptions) -> Console:
         banners.append("Simulation disabled (--no-sim): frames are empty.")
     state = ConsoleState(cfg, loop, dataset=Dataset(data_dir), registry=registry, banners=banners)
     state.jobs = TrainingJobs(
-        registry, on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
+        registry,
+        priority=cfg.train_priority,
+        on_change=lambda: setattr(state.revs, "job", state.revs.job + 1),
     )
     scene_view = None
     if cfg.viser and hasattr(loop, "model"):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from smi_console.errors import ConfigError
 
@@ -24,6 +25,8 @@ class ServerConfig:
         heatmap_hz: viser heatmap colour update rate.
         max_upload_bytes: largest accepted import upload.
         viser: start the 3D view (tests of the API alone turn it off).
+        train_priority: ``idle`` (SCHED_IDLE: the live loop always first, training may
+            starve on a busy machine) or ``nice`` (niceness +10 only).
     """
 
     host: str = "127.0.0.1"
@@ -37,6 +40,7 @@ class ServerConfig:
     heatmap_hz: float = 30.0
     max_upload_bytes: int = 256 * 1024 * 1024
     viser: bool = True
+    train_priority: Literal["idle", "nice"] = "idle"
 
     def __post_init__(self) -> None:
         for name in ("stream_hz", "pose_hz", "heatmap_hz"):

@@ -25,6 +25,7 @@ from smi_console.errors import SmiError, TrainingError
 from smi_console.server.registry import ModelRegistry
 
 JobState = Literal["idle", "running", "done", "failed", "cancelled"]
+Priority = Literal["idle", "nice"]
 DEFAULT_TARGET = "smi_console.server.train_worker:train"
 
 
@@ -37,12 +38,12 @@ def _resolve(target: str) -> Callable[..., dict[str, Any]]:
     return getattr(importlib.import_module(mod), fn)
 
 
-def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int]) -> None:
+def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int, str]) -> None:
     """Child-process entry: lower priority, bounded threads, run the trainer, report."""
-    threads, nice = limits
+    threads, nice, priority = limits
     try:
         os.nice(nice)
-        if hasattr(os, "SCHED_IDLE"):  # Linux: run only on CPU time nobody else wants
+        if priority == "idle" and hasattr(os, "SCHED_IDLE"):  # only CPU time nobody wants
             os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
     except OSError:
         pass
@@ -74,8 +75,10 @@ class TrainingJobs:
         registry: where finished models are registered.
         target: ``"module:function"`` of the trainer (see module docstring).
         threads: torch threads of the training process.
-        nice: niceness increment of the training process (on Linux it also runs under
-            ``SCHED_IDLE``, so it only gets CPU time the live loop and the server leave).
+        nice: niceness increment of the training process.
+        priority: ``idle``: also ``SCHED_IDLE`` (Linux), so training only gets CPU time
+            that the live loop, the server and everything else leave (it can starve on a
+            busy machine); ``nice``: niceness only.
         on_change: called (from the monitor thread) whenever the status changes.
     """
 
@@ -86,12 +89,14 @@ class TrainingJobs:
         target: str = DEFAULT_TARGET,
         threads: int = 1,
         nice: int = 10,
+        priority: Priority = "idle",
         on_change: Callable[[], None] | None = None,
     ) -> None:
         self.registry = registry
         self.target = target
         self.threads = threads
         self.nice = nice
+        self.priority = priority
         self.on_change = on_change or (lambda: None)
         self._ctx = mp.get_context("spawn")
         self._lock = threading.Lock()
@@ -124,7 +129,7 @@ class TrainingJobs:
             args = (str(data_dir), str(out_dir), dict(options))
             self._proc = self._ctx.Process(
                 target=_entry,
-                args=(self.target, args, q, self._cancel, (self.threads, self.nice)),
+                args=(self.target, args, q, self._cancel, (self.threads, self.nice, self.priority)),
                 name="smi-retrain",
                 daemon=True,
             )
