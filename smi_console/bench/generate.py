@@ -5,13 +5,15 @@
   writes. It generates ``--per-class`` trajectories of every class into a temporary store.
 * ``baseline``: the obvious first version: flat box pads with a MuJoCo touch sensor on
   every pad plus a rangefinder and an accelerometer at every cell, all evaluated every
-  physics step, in one process, same hand, motions and firmware; it runs a spread of
-  the same jobs (every other class), nothing stored.
+  physics step, in one process, same hand, motions and firmware; it runs the first job
+  of every class (the same mix as ours), nothing stored.
 
 Both report trajectories per second (wall clock), CPU seconds per trajectory, the real-
 time factor (recorded seconds simulated per wall second) and the projected wall time of
 the default 1038-trajectory dataset. The machine may be shared: CPU seconds per
-trajectory are the figure that does not depend on other load. Target: the default
+trajectory are the figure that does not depend on other load (ours includes the worker
+start-up, about 2 CPU seconds a worker, which a full run spreads over 1038 trajectories);
+``projected_on_free_cores_min`` is the projection from them. Target: the default
 dataset in <= 8 minutes on 2 cores (>= 8x real time).
 """
 
@@ -116,7 +118,7 @@ def run(args: argparse.Namespace) -> dict:
             len(jobs), time.perf_counter() - t0, _cpu_seconds() - c0, config.steps, workers
         )
 
-    base_jobs = jobs[: len(config.classes) : 2]
+    base_jobs = jobs[: len(config.classes)]  # one of every class, the same mix as ours
     performers: dict[tuple[str, str], object] = {}
     t0, c0 = time.perf_counter(), _cpu_seconds()
     for job in base_jobs:
