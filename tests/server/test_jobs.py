@@ -32,8 +32,9 @@ def training(tmp_path: Path):
         dataset=fill_store(tmp_path / "data", CLASSES, per_class=5),
         registry=registry,
     )
+    # "nice": the job tests run beside other CPU users; the idle policy is the console's default
     state.jobs = TrainingJobs(
-        registry, on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
+        registry, priority="nice", on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
     )
     yield state, TestClient(create_app(state))
     state.jobs.close()
