@@ -7,8 +7,8 @@ arms, wheels and grippers, physics at 1 kHz), as fast as possible, in one proces
 * **optimised**: the numpy streaming classifier, IK limits built once;
 * **naive**: ``nn.LSTM`` stepped one frame at a time, IK limits rebuilt every call.
 
-CPU is this thread's CPU time; "core share for real time" is CPU seconds per simulated
-second (1.0 = one full core). Contact-to-command latency is measured on touches that
+CPU is this thread's CPU time (stages too); "core share for real time" is CPU seconds
+per simulated second (1.0 = one full core); torch runs on one thread in both loops. Contact-to-command latency is measured on touches that
 start from an empty patch; without ``--model`` the classifier is an untrained
 paper-size network (timings are the same) and latency uses an *oracle* classifier that
 knows the injected motion, so it measures the pipeline (filter, window, command rate)
@@ -162,12 +162,15 @@ def _latency(loop, touches: int) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     from pathlib import Path
 
+    import torch
+
     from smi_console.classifier.checkpoint import load_model
     from smi_console.classifier.stream import StreamingClassifier
     from smi_console.control.ik import IKConfig
     from smi_console.control.loop import LoopConfig, TeleopLoop
     from smi_console.control.sim_source import SimSource, build_teleop_scene
 
+    torch.set_num_threads(1)  # both variants on one thread: the loop is one thread
     seconds = 2.0 if args.quick else float(args.seconds)
     if args.model:
         model, info = load_model(args.model)
@@ -181,7 +184,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     for name, (clf, ik) in variants.items():
         scene = build_teleop_scene()
         source = SimSource(scene, seed=1)
-        loop = TeleopLoop(scene, source, clf, LoopConfig(ik=ik))
+        loop = TeleopLoop(scene, source, clf, LoopConfig(ik=ik, timing_clock="cpu"))
         out[name] = _session(loop, seconds)
         if name == "optimised":
             scene = build_teleop_scene()

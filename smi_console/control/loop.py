@@ -52,7 +52,7 @@ from .mapping import N_COMMANDS, Mapper, MappingConfig
 from .safety import SafetyConfig, SafetyMonitor
 from .snapshot import Snapshot, frozen
 from .source import Classifier, FrameSource
-from .timing import StageTimer
+from .timing import Clock, StageTimer
 
 FRAME_S = 0.01
 
@@ -69,6 +69,7 @@ class LoopConfig:
         teleop: teleoperation enabled at start.
         onset_force_n: contact onset for the latency measure: total force crossing this (N).
         history: skin frames kept for :meth:`TeleopLoop.history`.
+        timing_clock: stage timings in ``wall`` time (latency) or thread ``cpu`` time (cost).
     """
 
     mapping: MappingConfig = field(default_factory=MappingConfig.load)
@@ -78,6 +79,7 @@ class LoopConfig:
     teleop: bool = True
     onset_force_n: float = 0.5
     history: int = 1500
+    timing_clock: Clock = "wall"
 
 
 class TeleopLoop:
@@ -103,7 +105,7 @@ class TeleopLoop:
         self.scene = scene
         self.source = source
         self.sides = SIDES
-        self.timer = StageTimer()
+        self.timer = StageTimer(clock=cfg.timing_clock)
         self.safety = SafetyMonitor(cfg.safety)
         self.actuators = RobotActuators(scene.model)
         self._intents: queue.SimpleQueue[Intent] = queue.SimpleQueue()

@@ -1,4 +1,4 @@
-"""Per-stage timing statistics of the live loop (CPU seconds per call, wall clock)."""
+"""Per-stage timing statistics of the live loop (wall clock or this thread's CPU time)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,12 @@ import time
 from collections import deque
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Literal
 
 import numpy as np
+
+Clock = Literal["wall", "cpu"]
+_CLOCKS = {"wall": time.perf_counter, "cpu": time.thread_time}
 
 STAGES: tuple[str, ...] = ("physics", "sensing", "inference", "mapping", "ik", "publish")
 
@@ -17,10 +21,13 @@ class StageTimer:
 
     Args:
         window: samples kept per stage for percentiles.
+        clock: ``wall`` (perf_counter: latency) or ``cpu`` (this thread's CPU time: cost).
     """
 
-    def __init__(self, window: int = 2000) -> None:
+    def __init__(self, window: int = 2000, clock: Clock = "wall") -> None:
         self.window = window
+        self.clock = clock
+        self._now = _CLOCKS[clock]
         self.reset()
 
     def reset(self) -> None:
@@ -33,11 +40,12 @@ class StageTimer:
     @contextmanager
     def stage(self, name: str) -> Iterator[None]:
         """Time the enclosed block as stage ``name``."""
-        t0 = time.perf_counter()
+        now = self._now
+        t0 = now()
         try:
             yield
         finally:
-            self.add(name, time.perf_counter() - t0)
+            self.add(name, now() - t0)
 
     def add(self, name: str, seconds: float) -> None:
         """Record one duration."""

@@ -49,7 +49,7 @@ def _small_trained_classifier():
     from smi_console.data.generate import GenerateConfig, iter_generate
 
     gen = GenerateConfig(
-        per_class=4, steps=250, workers=2, operators=("alice",), seed=0, prior_probability=0.0
+        per_class=4, steps=200, workers=2, operators=("alice",), seed=0, prior_probability=0.0
     )
     data = list(iter_generate(gen))
     x = np.stack([d[0] for d in data])
@@ -58,7 +58,7 @@ def _small_trained_classifier():
         x,
         y,
         config=TrainConfig(
-            epochs=60,
+            epochs=40,
             batch_size=16,
             lr=3e-3,
             gamma=0.0,
