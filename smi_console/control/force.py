@@ -1,10 +1,11 @@
 """The pseudo-force magnitude F_t that scales every command (paper eqs. 3 and 10).
 
-The control layer needs one number per patch and frame: ``|F_t|`` in newtons. It comes
-from :func:`smi_console.skin.pseudo_force.pseudo_force` when the skin package provides
-it; otherwise from the same equation evaluated here on the frame's force channels with
-flat cells (``R_i`` = identity, all normals along the patch ``z``) and
-:data:`FALLBACK_K_F`.
+The control layer needs ``F_t`` per patch and frame. It evaluates eq. 3 exactly as
+:func:`smi_console.skin.pseudo_force.pseudo_force` does, with that module's calibrated
+:data:`~smi_console.skin.pseudo_force.K_F` and the layout's ``R_i``, but with the cell
+normals cached once (the skin function rebuilds the patch layout on every call: ~120 us
+against ~9 us here, twice per 100 Hz tick). Without the skin module, ``k_f`` follows from
+the firmware's force range the same way.
 """
 
 from __future__ import annotations
@@ -26,21 +27,21 @@ _FORCE_COLS = (np.arange(N_CELLS)[:, None] * N_CHANNELS + np.arange(3)[None, :])
 _NORMALS = {s: np.ascontiguousarray(patch_layout(s).rotations[:, :, 2]) for s in SIDES}
 
 
-def _fallback_pseudo_force(frame: np.ndarray, side: Side, k_f: float) -> np.ndarray:
+def _eq3(frame: np.ndarray, side: Side, k_f: float) -> np.ndarray:
     pads = np.asarray(frame, dtype=np.float64)[_FORCE_COLS].reshape(N_CELLS, 3)
     normal_sum = pads.sum(axis=1)  # f1 + f2 + f3 per cell, along the cell z
     return k_f / 3.0 * (normal_sum @ _NORMALS[side])
 
 
-def _resolve():
+def _resolve_k_f() -> float:
     try:
-        from smi_console.skin.pseudo_force import K_F, pseudo_force
+        from smi_console.skin.pseudo_force import K_F
     except ImportError:
-        return _fallback_pseudo_force, FALLBACK_K_F
-    return pseudo_force, K_F
+        return FALLBACK_K_F
+    return float(K_F)
 
 
-_PSEUDO_FORCE, K_F_USED = _resolve()
+K_F_USED = _resolve_k_f()
 
 
 def pseudo_force_vector(frame: np.ndarray, side: Side) -> np.ndarray:
@@ -49,14 +50,9 @@ def pseudo_force_vector(frame: np.ndarray, side: Side) -> np.ndarray:
     frame = np.asarray(frame)
     if frame.shape != (FRAME_WIDTH,):
         raise ShapeError(f"pseudo-force: expected a ({FRAME_WIDTH},) frame, got {frame.shape}")
-    return np.asarray(_PSEUDO_FORCE(frame, side, K_F_USED), dtype=np.float64)
+    return _eq3(frame, side, K_F_USED)
 
 
 def force_magnitude(frame: np.ndarray, side: Side) -> float:
     """``|F_t|`` (N) of one 301-wide patch frame of ``side``."""
     return float(np.linalg.norm(pseudo_force_vector(frame, side)))
-
-
-def uses_skin_pseudo_force() -> bool:
-    """Whether F_t comes from the skin package (True) or from the local fallback."""
-    return _PSEUDO_FORCE is not _fallback_pseudo_force

@@ -118,3 +118,13 @@ def test_force_magnitude_is_the_sum_of_pad_forces_times_k_f_over_three():
     f = force_magnitude(frame, "right")
     assert f == pytest.approx(K_F_USED / 3 * (1.5 + 0.75), rel=1e-5)
     assert force_magnitude(np.zeros(301), "left") == 0.0
+
+
+def test_pseudo_force_equals_the_skin_packages_eq3():
+    from smi_console.control.force import pseudo_force_vector
+    from smi_console.skin.pseudo_force import pseudo_force
+
+    rng = np.random.default_rng(0)
+    for side in ("left", "right"):
+        frame = rng.uniform(0, 1, 301).astype(np.float32)
+        np.testing.assert_allclose(pseudo_force_vector(frame, side), pseudo_force(frame, side))
