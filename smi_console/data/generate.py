@@ -26,10 +26,11 @@ import numpy as np
 
 from smi_console.classes import CLASS_SLUGS, parse_classes
 from smi_console.data.meta import SUPPORTS, Support, TrajectoryMeta
-from smi_console.errors import ConfigError, check_choice
+from smi_console.errors import ConfigError, SimulationError, check_choice
 from smi_console.skin.frame import SIDES, TRAJECTORY_STEPS, Side
 
 PAPER_TOTAL = 1038  # trajectories in the paper's dataset (section II-D)
+MAX_ATTEMPTS = 3  # simulations of one job before generation gives up
 
 
 @dataclass(frozen=True)
@@ -155,11 +156,31 @@ def run_job(
         performer: a :class:`~smi_console.sim.performer.Performer` for ``job.side`` to use
             instead of this process's cached bench scene (benchmarks swap the scene).
     """
+    if performer is None:
+        performer = _performer(job.side, config.support, job.operator, config.timestep)
+    for attempt in range(MAX_ATTEMPTS):
+        # A retry (after MuJoCo reported an instability) draws a new trial from a seed
+        # derived from the job's, so the result still depends only on the job.
+        seed = job.seed if attempt == 0 else _derived_seed(job.seed, attempt)
+        try:
+            return _simulate(job, seed, attempt, config, performer)
+        except SimulationError as exc:
+            error = exc
+    raise SimulationError(f"job {job.index} ({job.label}) failed {MAX_ATTEMPTS} times: {error}")
+
+
+def _derived_seed(seed: int, attempt: int) -> int:
+    return int(np.random.SeedSequence([seed, attempt]).generate_state(1)[0])
+
+
+def _simulate(
+    job: Job, seed: int, attempt: int, config: GenerateConfig, performer: Any
+) -> tuple[np.ndarray, TrajectoryMeta]:
     from smi_console.sim.motions import get_motion
     from smi_console.sim.operators import get_operator
     from smi_console.sim.performer import Schedule
 
-    rng = np.random.default_rng(job.seed)
+    rng = np.random.default_rng(seed)
     op = get_operator(job.operator)
     params = op.draw(rng)
     prior, prior_params, prior_start, onset = None, None, 0.0, 0
@@ -172,8 +193,6 @@ def run_job(
     transition = float(rng.uniform(0.2, 0.4))
     noise_seed = int(rng.integers(2**31))
     schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
-    if performer is None:
-        performer = _performer(job.side, config.support, job.operator, config.timestep)
     performer.scene.reset(seed=noise_seed)
     signals = performer.perform(schedule, rng, steps=config.steps, warmup=config.warmup)
     meta = TrajectoryMeta(
@@ -182,7 +201,7 @@ def run_job(
         support=config.support,
         operator=job.operator,
         source="sim",
-        seed=job.seed,
+        seed=seed,
         onset_step=onset if prior else 0,
         prior_label=prior,
         tags=("trick2",) if prior else (),
@@ -193,6 +212,7 @@ def run_job(
             "noise_seed": noise_seed,
             "timestep": config.timestep,
             "job": job.index,
+            "attempt": attempt,
         },
     )
     return signals, meta
