@@ -153,8 +153,7 @@ class SimSource:
         for k, side in enumerate(SIDES):
             if side not in self.sides:
                 continue
-            force = float(np.sum(self.scene.readout(side).pad_forces(data)))
-            self._touch[k] = force
+            force = float(self._touch[k])  # measured at the end of the last tick (read)
             play = self._play[side]
             if play is None:
                 continue
@@ -178,11 +177,14 @@ class SimSource:
         out = np.zeros((2, 301), np.float32)
         for k, side in enumerate(SIDES):
             if side in self.sides:
-                out[k] = self.scene.readout(side).frame(data)
+                readout = self.scene.readout(side)
+                raw = readout.raw(data)  # = readout.frame(data), keeping the pad forces
+                out[k] = readout.firmware.process(raw.force, raw.distance, raw.accel)
+                self._touch[k] = float(np.sum(raw.force))
         return out
 
     def contact_force(self) -> np.ndarray:
-        """``(2,)`` true total pad force per patch at the start of the last tick (N)."""
+        """``(2,)`` true total pad force per patch at the end of the last tick (N)."""
         return self._touch.copy()
 
     def status(self) -> dict[str, Any] | None:
