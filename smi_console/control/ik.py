@@ -30,6 +30,7 @@ import qpsolvers
 
 from smi_console.errors import ConfigError, ShapeError
 
+from .collision import collision_pairs, min_distance
 from .ik_model import ARM_DOF, ArmModel, extract_arm_model
 
 QPSolver = Literal["daqp", "quadprog", "osqp", "proxqp"]
@@ -154,41 +155,9 @@ class DualArmIK:
 
     # -- setup -------------------------------------------------------------------------
     def _collision_pairs(self) -> list[tuple[list[str], list[str]]]:
-        """Geom pairs to keep apart: upper arm and beyond between the arms, forearm and
-        beyond against the torso/base; pairs already closer than the margin at the start
-        pose (neighbours by construction, e.g. a shoulder on its mount) are left out."""
-        arms = self.arms
-        model, data = self.model, self.configuration.data
-        gid = {
-            n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n)
-            for s in self.sides
-            for n in arms.arm_geoms[s]
-        }
-        gid.update(
-            {n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in arms.body_geoms}
+        return collision_pairs(
+            self.arms, self.configuration.data, self.config.collision_min_distance + 0.01
         )
-
-        def from_depth(side: str, depth: int) -> list[str]:
-            return [
-                n
-                for n, k in zip(arms.arm_geoms[side], arms.arm_geom_depth[side], strict=True)
-                if k >= depth
-            ]
-
-        candidates: list[tuple[str, str]] = []
-        if len(self.sides) == 2:
-            a, b = self.sides
-            candidates += [(x, y) for x in from_depth(a, 1) for y in from_depth(b, 1)]
-        for s in self.sides:
-            candidates += [(x, y) for x in from_depth(s, 2) for y in arms.body_geoms]
-        fromto = np.zeros(6)
-        keep_from = self.config.collision_min_distance + 0.01
-        pairs = []
-        for x, y in candidates:
-            d = mujoco.mj_geomDistance(model, data, gid[x], gid[y], keep_from, fromto)
-            if d >= keep_from:
-                pairs.append(([x], [y]))
-        return pairs
 
     def _build_limits(self) -> list[mink.Limit]:
         cfg = self.config
@@ -300,15 +269,7 @@ class DualArmIK:
 
     def min_distance(self) -> float:
         """Smallest distance between the checked geom pairs at the IK's joint positions (m)."""
-        best = np.inf
-        data = self.configuration.data
-        fromto = np.zeros(6)
-        for lim in self.limits:
-            if isinstance(lim, mink.CollisionAvoidanceLimit):
-                for g1, g2 in lim.geom_id_pairs:
-                    d = mujoco.mj_geomDistance(self.model, data, g1, g2, 1.0, fromto)
-                    best = min(best, d)
-        return float(best)
+        return min_distance(self.model, self.configuration.data, self.limits)
 
     def step(self, twists: np.ndarray, dt: float) -> IKResult:
         """Advance the targets by ``twists`` ``(n_sides, 6)`` ``[v, w]`` for ``dt`` s and solve."""
@@ -361,8 +322,3 @@ class DualArmIK:
             rotation_error=re,
             solve_s=time.perf_counter() - t0,
         )
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 0 else np.array([1.0, 0.0, 0.0])

@@ -26,7 +26,6 @@ from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS, NO_TOUCH
@@ -48,9 +47,10 @@ from .commands import (
 from .force import pseudo_force_vector
 from .frames import twists_in_base
 from .ik import DualArmIK, IKConfig
+from .latency import LatencyMeter
 from .mapping import N_COMMANDS, Mapper, MappingConfig
 from .safety import SafetyConfig, SafetyMonitor
-from .snapshot import Snapshot, frozen
+from .snapshot import Snapshot, compose, frozen
 from .source import Classifier, FrameSource
 from .timing import Clock, StageTimer
 
@@ -114,7 +114,8 @@ class TeleopLoop:
         self._stop = threading.Event()
         self.teleop = cfg.teleop
         self.last_error = ""
-        self.latencies: dict[str, list[float]] = {s: [] for s in SIDES}
+        self.latency = LatencyMeter(cfg.onset_force_n)
+        self.latencies = self.latency.samples  # side -> contact-to-command latencies (ms)
         self._set_classifier(classifier, model_name)
         self.scene.reset()
         self.ik = DualArmIK(scene.model, scene.data, cfg.ik, self.sides)
@@ -202,9 +203,7 @@ class TeleopLoop:
         self.frame_ok = False
         self.ft = np.zeros((2, 3))
         self._ik_result = None
-        self._contact = np.zeros(2, dtype=bool)
-        self._onset: list[float | None] = [None, None]
-        self._last_latency: dict[str, float | None] = dict.fromkeys(SIDES)
+        self.latency.reset()
         self._rtf_mark = (time.perf_counter(), t)
         self.rtf = 0.0
         self._snapshot = self._publish()
@@ -293,19 +292,7 @@ class TeleopLoop:
     def _latency(self, t: float) -> None:
         force = getattr(self.source, "contact_force", None)
         total = force() if force is not None else np.linalg.norm(self.ft, axis=1)
-        for k, side in enumerate(SIDES):
-            touching = bool(total[k] >= self.config.onset_force_n)
-            if touching and not self._contact[k]:
-                self._onset[k] = t
-            elif not touching:
-                self._onset[k] = None
-            self._contact[k] = touching
-            onset = self._onset[k]
-            if onset is not None and np.any(self.commands[k] != 0):
-                lat = (t - onset) * 1e3
-                self.latencies[side].append(lat)
-                self._last_latency[side] = lat
-                self._onset[k] = None  # one sample per contact
+        self.latency.update(t, total, self.commands)
 
     def _publish(self) -> Snapshot:
         wall = time.perf_counter()
@@ -337,23 +324,12 @@ class TeleopLoop:
             gripper=frozen(self.actuators.gripper_target),
             wheel=frozen(self.actuators.wheel_target),
             ee={s: self.actuators.site_pose(data, f"{s}_ee") for s in self.sides},
-            targets={s: _compose(base, self.ik.target(s)) for s in self.sides},
+            targets={s: compose(base, self.ik.target(s).wxyz_xyz) for s in self.sides},
             base=base,
             timings_ms={k: v * 1e3 for k, v in self.timer.last.items()},
             rtf=self.rtf,
-            latency_ms=dict(self._last_latency),
+            latency_ms=dict(self.latency.last),
             source=self.source.status(),
             model=self.model_name,
             last_error=self.last_error,
         )
-
-
-def _compose(base: tuple[np.ndarray, np.ndarray], local) -> tuple[np.ndarray, np.ndarray]:
-    """World pose of a base-frame ``mink.SE3``."""
-    pos, quat = base
-    rot = np.empty(9)
-    mujoco.mju_quat2Mat(rot, quat)
-    q = np.empty(4)
-    wxyz_xyz = local.wxyz_xyz
-    mujoco.mju_mulQuat(q, quat, wxyz_xyz[:4])
-    return frozen(pos + rot.reshape(3, 3) @ wxyz_xyz[4:]), frozen(q)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from .safety import SafetyState
@@ -23,6 +24,16 @@ def frozen(a: np.ndarray | None) -> np.ndarray | None:
     out = np.array(a, copy=True)
     out.setflags(write=False)
     return out
+
+
+def compose(base: Pose, local_wxyz_xyz: np.ndarray) -> Pose:
+    """World pose (read-only) of a pose given in the base frame as ``wxyz xyz``."""
+    pos, quat = base
+    rot = np.empty(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    q = np.empty(4)
+    mujoco.mju_mulQuat(q, quat, local_wxyz_xyz[:4])
+    return frozen(pos + rot.reshape(3, 3) @ local_wxyz_xyz[4:]), frozen(q)
 
 
 @dataclass(frozen=True)
