@@ -110,6 +110,9 @@ def _approach(t: float, p: MotionParams, land: float, duration: float = 0.45) ->
 
 _FLAT = Posture(np.full(5, 0.02), np.zeros(5), 0.1)  # fingers lie flat, pressing lightly
 _PALM_Y = -0.028  # torque: palm centre below the patch centre, so fingers lie on the cells
+TORQUE_SHIFT_M = 0.012  # torque: shear of the pressing hand's target (m)
+TORQUE_TILT_DEG = 7.0  # torque: tilt lowering the leading edge (deg)
+TORQUE_TWIST_DEG = 14.0  # torque clock/anticlock: twist about the normal (deg)
 
 
 def _torque(direction: str) -> Program:
@@ -121,11 +124,11 @@ def _torque(direction: str) -> Program:
         rot = _yaw(p)
         shift = np.zeros(3)
         if direction in TWISTS:
-            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(14.0) * act])
+            rot = rot + np.array([0.0, 0.0, TWISTS[direction] * np.deg2rad(TORQUE_TWIST_DEG) * act])
         else:
             d = DIRECTIONS[direction]
-            shift[:2] = 0.012 * act * d
-            tilt = np.deg2rad(7.0) * act
+            shift[:2] = TORQUE_SHIFT_M * act * d
+            tilt = np.deg2rad(TORQUE_TILT_DEG) * act
             rot = rot + tilt * np.array([-d[1], d[0], 0.0])  # z x d: lowers the leading edge
         force = p.force * press if press > 0 else None
         return HandCommand(_base(p, 0.0, _PALM_Y, z) + shift, rot, _FLAT, force)
@@ -184,7 +187,7 @@ def _touch(toward: float) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
         period = 1.15
-        k, u = divmod(max(t - 0.35, 0.0), period)
+        _, u = divmod(max(t - 0.35, 0.0), period)
         stroke = smooth(u, 0.15, 0.6)  # on the surface from 0.15 to 0.75 of each period
         down = smooth(u, 0.0, 0.15) * (1.0 - smooth(u, 0.8, 0.2))
         z = 0.045 + 0.02 * (1.0 - down) if t > 0.35 else p.hover + 0.02
