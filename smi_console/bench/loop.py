@@ -7,6 +7,9 @@ arms, wheels and grippers, physics at 1 kHz), as fast as possible, in one proces
 * **optimised**: the numpy streaming classifier, IK limits built once;
 * **naive**: ``nn.LSTM`` stepped one frame at a time, IK limits rebuilt every call.
 
+The optimised loop then also runs on its real-time thread for a few seconds, where the
+real-time factor and the process CPU per wall second are measured directly.
+
 CPU is this thread's CPU time (stages too); "core share for real time" is CPU seconds
 per simulated second (1.0 = one full core); torch runs on one thread in both loops. Contact-to-command latency is measured on touches that
 start from an empty patch; without ``--model`` the classifier is an untrained
@@ -111,6 +114,7 @@ _SESSION = (  # (sides, motion, seconds): both patches busy most of the time
 
 def _session(loop, seconds: float) -> dict[str, Any]:
     from smi_console.control.commands import Inject, StopInject
+    from smi_console.control.timing import STAGES
 
     loop.timer.reset()
     cpu0, wall0, sim0 = time.thread_time(), time.perf_counter(), loop.scene.time
@@ -131,11 +135,29 @@ def _session(loop, seconds: float) -> dict[str, Any]:
         "wall_s": wall,
         "real_time_factor": sim / wall,
         "core_share_for_real_time": cpu / sim,
-        "cpu_share_per_stage": {n: v["total_s"] / sim for n, v in stages.items()},
-        "ms_per_tick": {n: v["mean_ms"] for n, v in stages.items()},
+        "cpu_share_per_stage": {n: v["total_s"] / sim for n, v in stages.items() if n in STAGES},
+        "ms_per_tick": {n: v["mean_ms"] for n, v in stages.items() if n in STAGES},
         "ik_ms_per_arm_p50": ik.get("p50_ms", float("nan")) / 2,
         "ik_ms_per_arm_p99": ik.get("p99_ms", float("nan")) / 2,
+        "ik_solve_wall_ms_per_arm_p50": stages.get("ik_solve", {}).get("p50_ms", float("nan")) / 2,
         "ik_failures": loop.ik.failures,
+    }
+
+
+def _realtime(loop, seconds: float) -> dict[str, Any]:
+    """Tick on the loop's own real-time thread; CPU of the whole process per wall second."""
+    from smi_console.control.commands import Inject
+
+    loop.submit(Inject(("left", "right"), "push", 1.0, seconds + 1.0))
+    cpu0, wall0, sim0 = time.process_time(), time.perf_counter(), loop.scene.time
+    loop.start()
+    time.sleep(seconds)
+    loop.stop()
+    wall = time.perf_counter() - wall0
+    return {
+        "wall_s": wall,
+        "real_time_factor": (loop.scene.time - sim0) / wall,
+        "process_cpu_share_of_one_core": (time.process_time() - cpu0) / wall,
     }
 
 
@@ -187,6 +209,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         loop = TeleopLoop(scene, source, clf, LoopConfig(ik=ik, timing_clock="cpu"))
         out[name] = _session(loop, seconds)
         if name == "optimised":
+            out["optimised_realtime"] = _realtime(loop, min(seconds, 4.0))
             scene = build_teleop_scene()
             source = SimSource(scene, seed=2)
             lat_clf = clf if args.model else OracleClassifier(source)

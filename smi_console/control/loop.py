@@ -287,6 +287,7 @@ class TeleopLoop:
         dt = FRAME_S * self.config.ik_every
         twists = twists_in_base(self.commands, self.sides)
         self._ik_result = self.ik.step(twists, dt)
+        self.timer.add("ik_solve", self._ik_result.solve_s)  # wall time of the QP step alone
         self.actuators.apply(self.scene.data, self._ik_result.q, self.commands, dt)
 
     def _latency(self, t: float) -> None:
