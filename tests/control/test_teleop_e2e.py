@@ -6,8 +6,9 @@ Two classifiers run the same session:
 * ``oracle`` knows the injected motion (while the hand touches the patch): it isolates
   the chain after the classifier (hand physics, skin, F_t, mapping, safety, IK, wheels,
   grippers) and must pass exactly;
-* ``trained``: a real streaming classifier, from ``$SMI_TELEOP_MODEL`` if set, otherwise a
-  small model trained in the fixture on a small dataset made by the generator. The small
+* ``trained``: a real streaming classifier, from ``$SMI_TELEOP_MODEL`` or the model shipped
+  with the package if there is one, otherwise a small model trained in the fixture on a
+  small dataset made by the generator. The small
   model does not recognise every motion (68 training trajectories), so with it the
   checks are expected failures (non-strict xfail) and the result is reported, not hidden.
 """
@@ -96,6 +97,16 @@ def _run_session(make_classifier):
 _SESSIONS: dict[str, tuple[dict, bool]] = {}
 
 
+def _shipped_model() -> str | None:
+    """The default model shipped with the package, if there is one."""
+    try:
+        from smi_console.server.bootstrap import shipped_model_dir
+    except ImportError:
+        return None
+    found = shipped_model_dir()
+    return None if found is None else str(found)
+
+
 @pytest.fixture(params=["oracle", "trained"])
 def session(request):
     """(records, strict) of the oracle or the trained-classifier session."""
@@ -106,7 +117,7 @@ def session(request):
         else:
             from smi_console.classifier import StreamingClassifier
 
-            path = os.environ.get("SMI_TELEOP_MODEL")
+            path = os.environ.get("SMI_TELEOP_MODEL") or _shipped_model()
             clf = StreamingClassifier.load(path) if path else _small_trained_classifier()
             _SESSIONS[kind] = (_run_session(lambda _source: clf), bool(path))
     records, strict = _SESSIONS[kind]
