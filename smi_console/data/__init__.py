@@ -1,4 +1,4 @@
-"""Datasets: the embedded store, its integrity check, splits and portable import/export.
+"""Datasets: the embedded store, generation, its integrity check, splits and import/export.
 
 Public names are re-exported here; the modules behind them may move.
 """
@@ -6,9 +6,16 @@ Public names are re-exported here; the modules behind them may move.
 from smi_console.data.check import CheckReport as CheckReport
 from smi_console.data.codec import CODECS as CODECS
 from smi_console.data.codec import Codec as Codec
+from smi_console.data.generate import GenerateConfig as GenerateConfig
+from smi_console.data.generate import generate as generate
+from smi_console.data.generate import iter_generate as iter_generate
+from smi_console.data.generate import plan_jobs as plan_jobs
+from smi_console.data.generate import run_job as run_job
 from smi_console.data.meta import SOURCES as SOURCES
 from smi_console.data.meta import SUPPORTS as SUPPORTS
 from smi_console.data.meta import TrajectoryMeta as TrajectoryMeta
+from smi_console.data.plot import plot_dataset as plot_dataset
+from smi_console.data.plot import plot_trajectory as plot_trajectory
 from smi_console.data.portable import ExportSummary as ExportSummary
 from smi_console.data.portable import export_dataset as export_dataset
 from smi_console.data.portable import import_dataset as import_dataset

@@ -1,7 +1,24 @@
-"""Simulation: scenes, patch supports, skin readout (and, from other modules, the operator hand)."""
+"""Simulation: scenes, patch supports, skin readout, the operator hand, its profiles and motions."""
 
+from smi_console.sim.hand import FINGERS as FINGERS
+from smi_console.sim.hand import Hand as Hand
+from smi_console.sim.hand import HandProfile as HandProfile
+from smi_console.sim.hand import Posture as Posture
+from smi_console.sim.hand import attach_hand as attach_hand
+from smi_console.sim.motions import MOTIONS as MOTIONS
+from smi_console.sim.motions import HandCommand as HandCommand
+from smi_console.sim.motions import get_motion as get_motion
+from smi_console.sim.motions import mirror_command as mirror_command
 from smi_console.sim.names import HAND_CONAFFINITY as HAND_CONAFFINITY
 from smi_console.sim.names import HAND_CONTYPE as HAND_CONTYPE
+from smi_console.sim.operators import OPERATORS as OPERATORS
+from smi_console.sim.operators import MotionParams as MotionParams
+from smi_console.sim.operators import Operator as Operator
+from smi_console.sim.operators import get_operator as get_operator
+from smi_console.sim.performer import ForceLoop as ForceLoop
+from smi_console.sim.performer import Performer as Performer
+from smi_console.sim.performer import Schedule as Schedule
+from smi_console.sim.performer import performer_scene as performer_scene
 from smi_console.sim.readout import RawSkin as RawSkin
 from smi_console.sim.readout import SkinReadout as SkinReadout
 from smi_console.sim.scene import SCENE_KINDS as SCENE_KINDS
