@@ -139,3 +139,17 @@ def test_snapshots_are_read_only_and_bad_intents_do_not_stop_the_loop(robot_scen
     with pytest.raises(ValueError):
         s.commands[0, 0] = 1.0
     assert loop.history(5).shape == (5, 2, 301)
+
+
+def test_the_real_time_thread_ticks_takes_intents_and_stops(robot_scene_factory):
+    import threading
+    import time
+
+    loop = make_loop(robot_scene_factory, pressed_frames(500), FixedClassifier("push", "push"))
+    loop.start()
+    loop.submit(EStop())
+    time.sleep(0.4)
+    loop.stop()
+    s = loop.snapshot()
+    assert s.seq >= 10 and s.safety.estop and np.all(s.commands == 0)
+    assert not any(t.name == "smi-teleop" for t in threading.enumerate())
