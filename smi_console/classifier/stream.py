@@ -3,8 +3,9 @@
 Per tick both patches' frames go through the model at once (batch 2). Column selection
 and input normalisation are folded into the first encoder layer (a 301-wide weight with
 zero rows for excluded columns), and the four LSTM gate matmuls are one matmul of
-``[z, h]`` against a stacked weight with the gates reordered to ``i f o | g``, so one
-sigmoid covers three gates. The predictor head is not needed live and is skipped.
+``[z, h]`` against a stacked ``(4, E + H, H)`` weight with the gates reordered to
+``i f o | g``, so one sigmoid covers three gates; each gate's product is small enough
+that OpenBLAS runs it on the calling thread. The predictor head is not needed live and is skipped.
 """
 
 from __future__ import annotations
@@ -89,8 +90,11 @@ class StreamingClassifier:
         w_ih = arr(lstm.weight_ih_l0)[order]
         w_hh = arr(lstm.weight_hh_l0)[order]
         bias = (arr(lstm.bias_ih_l0) + arr(lstm.bias_hh_l0))[order]
-        self._w_gates = np.concatenate([w_ih, w_hh], axis=1).T  # (E + H, 4H)
-        self._b_gates = bias
+        w_cat = np.concatenate([w_ih, w_hh], axis=1)  # (4H, E + H), rows i f o g
+        # one (E + H, H) block per gate: each product stays under OpenBLAS's threading
+        # threshold, so no tick waits for a second (possibly descheduled) BLAS thread
+        self._w_gates = w_cat.reshape(4, hid, -1).transpose(0, 2, 1)  # (4, E + H, H)
+        self._b_gates = bias.reshape(4, 1, hid)
         self._head = [(arr(m.weight).T, arr(m.bias)) for m in _linear_layers(model.classifier)]
         self._hid = hid
         self._e = w_ih.shape[1]
@@ -104,7 +108,7 @@ class StreamingClassifier:
         self._w_gates = cast(self._w_gates)
         self._b_gates = self._b_gates.astype(dt)
         self._xh = np.zeros((self.n_streams, self._e + hid), dtype=dt)
-        self._gates = np.zeros((self.n_streams, 4 * hid), dtype=dt)
+        self._gates = np.zeros((4, self.n_streams, hid), dtype=dt)
         self._c = np.zeros((self.n_streams, hid), dtype=dt)
 
     def reset(self, side: str | int | None = None) -> None:
@@ -156,24 +160,23 @@ class StreamingClassifier:
         z = x.astype(self._dt, copy=False)
         for w, b in self._enc:
             z = self._apply_act(np.add(z @ w, b))
-        e, hid = self._e, self._hid
+        e = self._e
         xh, g = self._xh, self._gates
         xh[:, :e] = z
-        np.matmul(xh, self._w_gates, out=g)
+        np.matmul(xh, self._w_gates, out=g)  # (4, n, H): i f o g
         g += self._b_gates
-        sig = g[:, : 3 * hid]
+        sig = g[:3]
         np.multiply(sig, 0.5, out=sig)
         np.tanh(sig, out=sig)
         sig *= 0.5
         sig += 0.5
-        gg = g[:, 3 * hid :]
-        np.tanh(gg, out=gg)
+        np.tanh(g[3], out=g[3])
         c = self._c
-        c *= g[:, hid : 2 * hid]
-        c += g[:, :hid] * gg
+        c *= g[1]
+        c += g[0] * g[3]
         h = xh[:, e:]
         np.tanh(c, out=h)
-        h *= g[:, 2 * hid : 3 * hid]
+        h *= g[2]
         out = h
         last = len(self._head) - 1
         for i, (w, b) in enumerate(self._head):

@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         seqs = load_sequences_for(result.info, data.x[val], data.y[val])
         metrics = evaluate_model(result.model, seqs, classes, [data.onsets[i] for i in val])
         write_evaluation(args.out, metrics)
-        update_metrics(args.out, {"validation": metrics.summary()})
+        update_metrics(args.out, {"validation": metrics.to_dict()})
     summary = {
         "model": str(Path(args.out)),
         "epochs": len(result.history),
