@@ -126,6 +126,17 @@ def session(request):
     return records
 
 
+def _rotvec(q1, q0) -> np.ndarray:
+    """Rotation vector (world axes) of the turn from orientation ``q0`` to ``q1``."""
+    import mujoco
+
+    inv, rel, vel = np.empty(4), np.empty(4), np.empty(3)
+    mujoco.mju_negQuat(inv, q0)
+    mujoco.mju_mulQuat(rel, q1, inv)
+    mujoco.mju_quat2Vel(vel, rel, 1.0)
+    return vel
+
+
 def _yaw(quat) -> float:
     w, x, y, z = quat
     return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
@@ -165,10 +176,14 @@ def test_each_motion_moves_the_robot_the_documented_way(session, motion):
         # also rises a little to go on (up to ~0.5 of the forward motion)
         assert np.all(np.abs(moved - along * direction) < along)
     elif name in ("wx", "wy", "wz"):
-        moved = np.linalg.norm(end.ee[side][0] - start.ee[side][0])
-        q0, q1 = start.ee[side][1], end.ee[side][1]
-        angle = 2 * np.arccos(min(1.0, abs(float(np.dot(q0, q1)))))
-        assert angle > 0.1 and moved < 0.03
+        unit = np.zeros(8)
+        unit[i] = sign
+        axis = twist_in_base(unit, side)[3:]
+        turned = _rotvec(end.ee[side][1], start.ee[side][1])  # world = base axes here
+        about = turned @ axis
+        assert about > 0.1
+        assert np.linalg.norm(turned - about * axis) < about
+        assert np.linalg.norm(end.ee[side][0] - start.ee[side][0]) < 0.03  # about itself
     elif name == "gripper":
         k = _side_row(side)
         assert sign * (end.gripper[k] - start.gripper[k]) > 0.004
