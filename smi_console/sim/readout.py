@@ -2,7 +2,11 @@
 
 * **Force**: what an ideal load cell under each force pad measures, the component along
   the cell normal of the contact forces MuJoCo solved on that pad (from ``efc_force``,
-  vectorised over all contacts; exact totals, no touch sensors).
+  vectorised over all contacts; exact totals, no touch sensors). A load that lands on the
+  cover plate between the pads reaches the load cells too, as it would through a real
+  cell's cover: each cell's cover rests on its three force points, so a contact at ``p``
+  on it is shared among them by the statics of a plate on three supports (barycentric
+  weights of ``p`` in the triangle of force points, clipped to the triangle).
 * **Proximity**: a ray from each cell centre along its normal (the patch's own body
   excluded): the distance to the first geom hit. Rays are cast only from cells that some
   geom's bounding box covers, so a patch with nothing near it costs little.
@@ -28,8 +32,9 @@ from smi_console.errors import SimulationError
 from smi_console.sim import names
 from smi_console.skin.firmware import Firmware, FirmwareConfig
 from smi_console.skin.frame import N_CELLS, Side, side_index
-from smi_console.skin.layout import accel_sign, patch_layout
+from smi_console.skin.layout import CELL_PITCH_M, accel_sign, patch_layout
 
+PLATE = -2  # marker of the cover plate in the geom -> pad map (-1: not the patch)
 RAY_START_DEPTH_M = 0.002  # rays start this far below the surface, inside the patch body
 _WINDOW = 64  # steps an acceleration window can hold before it grows
 
@@ -102,6 +107,11 @@ class SkinReadout:
         self._pad_of_geom = np.full(model.ngeom, -1, dtype=np.int64)
         for j, gname in enumerate(names.pad_geoms(side)):
             self._pad_of_geom[_require(model, mujoco.mjtObj.mjOBJ_GEOM, gname)] = j
+        self._plate = _require(model, mujoco.mjtObj.mjOBJ_GEOM, names.patch_plate(side))
+        self._pad_of_geom[self._plate] = PLATE
+        # Barycentric maps: [w1, w2, w3] = B_i @ [x, y, 1] for a point on cell i's cover.
+        tri = np.concatenate([lay.force_points[:, :, :2], np.ones((N_CELLS, 3, 1))], axis=2)
+        self._bary = np.linalg.inv(np.transpose(tri, (0, 2, 1)))
         # Geoms a proximity ray may hit: not on the patch body. Planes (the floor) are left out
         # of the pre-check: no patch comes within the 5 cm proximity range of the floor.
         own = model.geom_bodyid == self.body_id
@@ -133,8 +143,8 @@ class SkinReadout:
         con = data.contact
         geom, adr = con.geom, con.efc_address
         pad1, pad2 = self._pad_of_geom[geom[:, 0]], self._pad_of_geom[geom[:, 1]]
-        pad = np.maximum(pad1, pad2)  # a pad never touches a pad
-        idx = np.flatnonzero((pad >= 0) & (adr >= 0))
+        pad = np.where(pad1 != -1, pad1, pad2)  # pads and plate never touch each other
+        idx = np.flatnonzero((pad != -1) & (adr >= 0))
         if len(idx) == 0:
             return out.reshape(N_CELLS, 3)
         pad, adr, dim = pad[idx], adr[idx], con.dim[idx]
@@ -147,9 +157,34 @@ class SkinReadout:
         else:
             axis = np.einsum("cij,cj->ci", frame, self._normal_patch[pad // 3] @ rot.T)
         # The force on geom2 is frame^T f; the pad is loaded by what it pushes on the other geom.
-        sign = np.where(pad1[idx] >= 0, 1.0, -1.0)
-        np.add.at(out, pad, sign * np.einsum("ci,ci->c", local, axis))
+        sign = np.where(pad1[idx] != -1, 1.0, -1.0)
+        load = sign * np.einsum("ci,ci->c", local, axis)
+        on_pad = pad >= 0
+        np.add.at(out, pad[on_pad], load[on_pad])
+        if not on_pad.all():
+            self._share_plate_load(out, data, con.pos[idx[~on_pad]], load[~on_pad], rot)
         return out.reshape(N_CELLS, 3)
+
+    def _share_plate_load(
+        self,
+        out: np.ndarray,
+        data: mujoco.MjData,
+        pos_world: np.ndarray,
+        load: np.ndarray,
+        rot: np.ndarray,
+    ) -> None:
+        """Add loads on the cover plate to the force points of the cell they land on."""
+        p = (pos_world - data.site_xpos[self.site_id]) @ rot  # patch frame
+        d2 = ((p[:, None, :2] - self._r[None, :, :2]) ** 2).sum(axis=-1)
+        cell = np.argmin(d2, axis=1)
+        inside = d2[np.arange(len(cell)), cell] <= (CELL_PITCH_M / 2) ** 2 * 4 / 3
+        if not inside.any():
+            return  # on the rim outside every cell: no load cell under it
+        cell, p, load = cell[inside], p[inside], load[inside]
+        hom = np.concatenate([p[:, :2], np.ones((len(p), 1))], axis=1)
+        w = np.clip(np.einsum("cij,cj->ci", self._bary[cell], hom), 0.0, None)
+        w /= w.sum(axis=1, keepdims=True)
+        np.add.at(out, (cell[:, None] * 3 + np.arange(3)).ravel(), (w * load[:, None]).ravel())
 
     def _contact_local_force(
         self, efc: np.ndarray, adr: np.ndarray, dim: np.ndarray, friction: np.ndarray

@@ -3,7 +3,14 @@ import numpy as np
 import pytest
 
 from smi_console.errors import SimulationError, UnknownNameError
-from smi_console.sim import Scene, SceneConfig, SkinReadout, build_spec
+from smi_console.sim import (
+    HAND_CONAFFINITY,
+    HAND_CONTYPE,
+    Scene,
+    SceneConfig,
+    SkinReadout,
+    build_spec,
+)
 from smi_console.sim.probes import PalmConfig, PalmDriver, add_palm
 from smi_console.skin import FirmwareConfig, modality_columns, patch_layout
 from smi_console.skin.firmware import G0
@@ -192,3 +199,44 @@ def test_readout_rejects_unknown_patches_with_the_valid_sides():
         SkinReadout(model, "front")  # type: ignore[arg-type]
     with pytest.raises(SimulationError, match="left_patch_body"):
         SkinReadout(model, "left")
+
+
+def test_a_load_on_the_cover_between_the_pads_reaches_that_cells_three_force_points():
+    lay = patch_layout("right")
+    # The rigid support: the patch stays where the stylus is aimed (no sag).
+    cfg = SceneConfig(kind="bench", side="right", support="pla", firmware=NOISELESS)
+    spec = build_spec(cfg)
+    # A 4 mm ball stylus on a slide joint along the normal, over the middle of cell 21,
+    # where only the cover plate lies beneath it (the domes sit 6.5 mm from the centre).
+    m0 = spec.compile()
+    d0 = mujoco.MjData(m0)
+    mujoco.mj_kinematics(m0, d0)
+    sid = m0.site("right_patch").id
+    pos, rot = d0.site_xpos[sid], d0.site_xmat[sid].reshape(3, 3)
+    tip = pos + rot @ np.array([*lay.centres[21, :2], 0.004])
+    body = spec.worldbody.add_body(name="stylus", pos=tip)
+    body.add_joint(type=mujoco.mjtJoint.mjJNT_SLIDE, axis=rot[:, 2], damping=50.0)
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[0.002, 0, 0],
+        mass=0.05,
+        contype=HAND_CONTYPE,
+        conaffinity=HAND_CONAFFINITY,
+    )
+    body.gravcomp = 1.0
+    scene = Scene(cfg, spec)
+    m, d = scene.model, scene.data
+    b = m.body("stylus").id
+
+    def press(data):
+        data.xfrc_applied[b, :3] = -3.0 * rot[:, 2]
+
+    for _ in range(50):
+        scene.step_frame(press)
+    touched = {int(g) for c in range(d.ncon) for g in d.contact.geom[c]}
+    assert m.geom("right_plate").id in touched  # the stylus rests on the cover plate ...
+    assert not any((m.geom(g).name or "").startswith("right_cell") for g in touched)  # no pad
+    forces = scene.readout("right").pad_forces(d)
+    assert forces.sum() == pytest.approx(3.0, rel=0.05)
+    assert forces[21] == pytest.approx(np.full(3, 1.0), abs=0.15)  # statics: 1/3 each
+    assert np.abs(np.delete(forces, 21, axis=0)).max() < 1e-9
