@@ -60,9 +60,10 @@
         <geom name="right_wheel_tyre" class="collision" type="cylinder" size="0.08 0.02" zaxis="0 1 0" friction="1.2 0.005 0.0001"/>
         <geom class="visual" type="cylinder" size="0.05 0.021" zaxis="0 1 0" rgba="0.6 0.6 0.6 1"/>
       </body>
-      <!-- Passive casters as ball-transfer units: frictionless spheres (condim 1). -->
-      <geom name="front_caster" class="collision" type="sphere" size="0.03" pos="0.2 0 -0.05" condim="1" rgba="0.4 0.4 0.4 1"/>
-      <geom name="rear_caster" class="collision" type="sphere" size="0.03" pos="-0.2 0 -0.05" condim="1" rgba="0.4 0.4 0.4 1"/>
+      <!-- Passive casters as ball-transfer units: frictionless spheres (condim 1; priority 1 so
+           their condim wins over the floor's, else MuJoCo takes the larger and they drag). -->
+      <geom name="front_caster" class="collision" type="sphere" size="0.03" pos="0.2 0 -0.05" condim="1" priority="1" rgba="0.4 0.4 0.4 1"/>
+      <geom name="rear_caster" class="collision" type="sphere" size="0.03" pos="-0.2 0 -0.05" condim="1" priority="1" rgba="0.4 0.4 0.4 1"/>
 
       <body name="torso" pos="0 0 0.1">
         <inertial pos="0 0 0.4" mass="8" diaginertia="0.45 0.44 0.08"/>
