@@ -16,13 +16,9 @@ from smi_console.classes import CLASS_SLUGS
 from smi_console.classifier.checkpoint import (
     ModelInfo,
     load_model,
-    read_info,
-    save_model,
-    write_json,
 )
 from smi_console.classifier.model import ContactLSTM, ModelConfig
-from smi_console.classifier.plots import learning_curve_png
-from smi_console.classifier.resume import load_train_state, save_train_state
+from smi_console.classifier.run_record import RunWriter, json_safe
 from smi_console.classifier.sequences import (
     Sequences,
     make_sequences,
@@ -243,7 +239,7 @@ def fit(
         )
     model.to(device)
     optimizer = make_optimizer(model, config)
-    saver = _Saver(out, config, precision, plan.train_idx, plan.val_idx)
+    saver = RunWriter(out, config, precision, plan.train_idx, plan.val_idx)
     run = saver.restore(optimizer) if resume else RunState()
 
     for epoch in range(run.epoch + 1, config.epochs + 1):
@@ -262,7 +258,7 @@ def fit(
             run.cancelled = True
             break
         run.epoch = epoch
-        run.history.append(_json_safe(dataclasses.asdict(report)))
+        run.history.append(json_safe(dataclasses.asdict(report)))
         info = saver.save(model, info, optimizer, run)
         if callback is not None:
             callback(report)
@@ -282,11 +278,6 @@ def fit(
     )
 
 
-def _json_safe(d: dict[str, Any]) -> dict[str, Any]:
-    """NaN (no validation data) becomes ``None``: strict JSON readers reject NaN."""
-    return {k: None if isinstance(v, float) and np.isnan(v) else v for k, v in d.items()}
-
-
 def _check_compatible(
     info: ModelInfo, mcfg: ModelConfig, classes: tuple[str, ...], cols: np.ndarray, where: str
 ) -> None:
@@ -302,82 +293,6 @@ def _check_compatible(
             f"{where}: trained on modalities {list(info.modalities)} "
             f"({len(info.columns)} columns), not the {cols.size} columns requested"
         )
-
-
-def _metrics(run: RunState) -> dict[str, Any]:
-    if not run.history:
-        return {"epochs": 0, "cancelled": run.cancelled}
-    val = [np.nan if h["val_acc"] is None else h["val_acc"] for h in run.history]
-    best = int(np.nanargmax(val)) if not np.all(np.isnan(val)) else len(val) - 1
-    return {
-        "epochs": run.epoch,
-        "val_acc": run.history[-1]["val_acc"],
-        "train_acc": run.history[-1]["train_acc"],
-        "best_val_acc": run.history[best]["val_acc"],
-        "best_epoch": run.history[best]["epoch"],
-        "train_seconds": float(sum(h["seconds"] + h["eval_seconds"] for h in run.history)),
-        "cancelled": run.cancelled,
-        **_time_to(run.history, 0.95),
-    }
-
-
-def _time_to(history: list[dict[str, Any]], level: float) -> dict[str, Any]:
-    """Epoch and cumulative seconds (updates + validation) when val ACC first reaches ``level``."""
-    elapsed = 0.0
-    for h in history:
-        elapsed += h["seconds"] + h["eval_seconds"]
-        if h["val_acc"] is not None and h["val_acc"] >= level:
-            return {"epoch_to_val_acc_95": h["epoch"], "seconds_to_val_acc_95": elapsed}
-    return {"epoch_to_val_acc_95": None, "seconds_to_val_acc_95": None}
-
-
-@dataclass(frozen=True)
-class _Saver:
-    """Writes the model directory after every epoch (nothing if ``out`` is None)."""
-
-    out: Path | None
-    config: TrainConfig
-    precision: str
-    train_idx: np.ndarray
-    val_idx: np.ndarray
-
-    def _train_doc(self) -> dict[str, Any]:
-        return {
-            **self.config.to_dict(),
-            "precision_used": self.precision,
-            "n_train": int(self.train_idx.size),
-            "n_val": int(self.val_idx.size),
-        }
-
-    def save(
-        self,
-        model: ContactLSTM,
-        info: ModelInfo,
-        optimizer: torch.optim.Optimizer,
-        run: RunState,
-        *,
-        final: bool = False,
-    ) -> ModelInfo:
-        info = dataclasses.replace(info, metrics=_metrics(run), train=self._train_doc())
-        if self.out is None:
-            return info
-        save_model(self.out, model, info)
-        progress = {"epoch": run.epoch, "history": run.history, "val_idx": self.val_idx.tolist()}
-        save_train_state(self.out, optimizer, progress)
-        write_json(self.out / "history.json", run.history)
-        if final and run.history:
-            learning_curve_png(run.history, self.out / "learning_curve.png")
-        return read_info(self.out)
-
-    def restore(self, optimizer: torch.optim.Optimizer) -> RunState:
-        assert self.out is not None
-        progress = load_train_state(self.out, optimizer)
-        saved_val = progress.get("val_idx")
-        if saved_val is not None and saved_val != self.val_idx.tolist():
-            raise ModelError(
-                f"cannot resume {self.out}: the validation split differs from the saved one"
-            )
-        return RunState(epoch=int(progress["epoch"]), history=list(progress["history"]))
 
 
 def load_sequences_for(info: ModelInfo, x: np.ndarray, y: np.ndarray, **kw: Any) -> Sequences:
