@@ -15,7 +15,10 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from smi_console.classes import CLASS_SLUGS
 from smi_console.data.meta import TrajectoryMeta
+from smi_console.data.records import check_tag
+from smi_console.errors import StoreError, UnknownNameError
 
 T = TypeVar("T")
 
@@ -52,6 +55,7 @@ class Dataset:
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="smi-store")
         self._store: Any = None
         self._closed = threading.Event()
+        self._groups: list[int] = []  # store undo entries written per user action
         self._call(self._open)
 
     def _open(self) -> None:
@@ -102,31 +106,69 @@ class Dataset:
         add_tags: tuple[str, ...] = (),
         remove_tags: tuple[str, ...] = (),
     ) -> dict[str, Any]:
-        """Relabel and/or tag one trajectory; returns its new record."""
+        """Relabel and/or tag one trajectory; returns its new record.
+
+        Everything is checked before the first write (the id exists and is not deleted,
+        the label is a class, every added tag is valid, every removed tag is present), so
+        a rejected edit changes nothing. The writes of one edit form one undo step.
+
+        Raises:
+            UnknownNameError: unknown id, class or a removed tag the trajectory lacks.
+            StoreError: the trajectory is deleted or an added tag is invalid.
+        """
 
         def _edit() -> dict[str, Any]:
             s = self._store
-            s.record(trajectory_id)  # raises for an unknown id before changing anything
+            rec = s.record(trajectory_id)  # raises listing the valid ids
+            if label is None and not add_tags and not remove_tags:
+                return record_json(rec)
+            if getattr(rec, "deleted", False):
+                raise StoreError(
+                    f"cannot edit trajectory {trajectory_id}: it is deleted (undo first)"
+                )
+            if label is not None and label not in CLASS_SLUGS:
+                raise UnknownNameError("contact-motion class", label, CLASS_SLUGS)
+            for t in add_tags:
+                check_tag(t)
+            present = list(rec.meta.tags)
+            for t in remove_tags:
+                if t not in present:
+                    raise UnknownNameError(f"tag of trajectory {trajectory_id}", t, present)
             if label is not None:
                 s.relabel(trajectory_id, label)
-            for t in add_tags:
-                s.tag(trajectory_id, t)
-            for t in remove_tags:
-                s.untag(trajectory_id, t)
+            if add_tags:
+                s.tag(trajectory_id, *add_tags)
+            if remove_tags:
+                s.untag(trajectory_id, *remove_tags)
+            self._groups.append((label is not None) + bool(add_tags) + bool(remove_tags))
             return record_json(s.record(trajectory_id))
 
         return self._call(_edit)
 
     def delete(self, trajectory_id: int) -> None:
         """Soft-delete one trajectory (undoable)."""
-        self._call(self._store.delete, trajectory_id)
+
+        def _delete() -> None:
+            self._store.delete(trajectory_id)
+            self._groups.append(1)
+
+        self._call(_delete)
 
     def undo(self) -> dict[str, Any]:
-        """Undo the last edit; returns what was undone."""
+        """Undo the last user action (one edit, one delete); returns what was undone.
+
+        An edit that both relabelled and tagged wrote several store undo entries; they
+        are undone together. Actions of an earlier run of the console (no group known)
+        are undone one store entry at a time.
+        """
 
         def _undo() -> dict[str, Any]:
-            e = self._store.undo()
-            return {"op": e.op, "id": int(e.trajectory_id)}
+            n = self._groups.pop() if self._groups else 1
+            ops = []
+            for _ in range(n):
+                e = self._store.undo()
+                ops.append(e.op)
+            return {"op": "+".join(reversed(ops)), "id": int(e.trajectory_id)}
 
         return self._call(_undo)
 

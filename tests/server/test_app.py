@@ -153,6 +153,35 @@ def test_bad_edits_are_rejected_and_change_nothing(
     assert client.get("/api/trajectories").json() == before
 
 
+def test_a_rejected_patch_changes_nothing_and_leaves_no_undo_entry(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    tid = _one(client, console_state)
+    before = client.get("/api/trajectories").json()
+    r = client.patch(f"/api/trajectories/{tid}", json={"label": "pull", "remove_tags": ["nope"]})
+    assert r.status_code == 404 and "nope" in r.json()["detail"]
+    r = client.patch(f"/api/trajectories/{tid}", json={"label": "pull", "add_tags": ["a,b"]})
+    assert r.status_code == 400 and "comma" in r.json()["detail"]
+    assert client.get("/api/trajectories").json() == before
+    history = console_state.dataset.call(lambda s: s.history())
+    assert history == [], history
+
+
+def test_one_patch_is_one_undo_step(client: TestClient, console_state: ConsoleState) -> None:
+    tid = _one(client, console_state)
+    client.patch(f"/api/trajectories/{tid}", json={"add_tags": ["keep"]})
+    r = client.patch(
+        f"/api/trajectories/{tid}",
+        json={"label": "pull", "add_tags": ["new"], "remove_tags": ["keep"]},
+    )
+    assert r.json()["label"] == "pull" and r.json()["tags"] == ["correction", "new"]
+    assert client.post("/api/trajectories/undo").json()["id"] == tid
+    rec = client.get(f"/api/trajectories/{tid}").json()["record"]
+    assert rec["label"] == "push" and rec["tags"] == ["correction", "keep"]
+    client.post("/api/trajectories/undo")
+    assert client.get(f"/api/trajectories/{tid}").json()["record"]["tags"] == ["correction"]
+
+
 def test_export_then_import_doubles_the_dataset(
     client: TestClient, console_state: ConsoleState
 ) -> None:
