@@ -2,10 +2,11 @@
 import { decodeFrames, get, post, stream, url } from "./api.js";
 import { drawBars, Heatmap, History, setStops } from "./draw.js";
 import { initData, onStoreRev, playback } from "./data.js";
+import { el, fill } from "./dom.js";
 import { initTrain, onJob, onModelsRev } from "./train.js";
 
 const $ = (id) => document.getElementById(id);
-export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {} };
+export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null, cmdCells: null };
 
 export function toast(msg, bad = false) {
   const el = $("inject-state");
@@ -89,8 +90,14 @@ function render(m) {
     $("ft").textContent = "F_t (N)  left " + m.ft[0].map((v) => v.toFixed(2)).join(" ") + "   right " + m.ft[1].map((v) => v.toFixed(2)).join(" ");
   }
   const cmd = ui.meta.commands;
-  $("commands").innerHTML = "<tr><th></th>" + cmd.map((c) => `<th>${c}</th>`).join("") + "</tr>" +
-    ["left", "right"].map((s, i) => `<tr><td>${s}</td>` + m.commands[i].map((v, j) => `<td data-cmd="${s}-${cmd[j]}">${v.toFixed(3)}</td>`).join("") + "</tr>").join("");
+  if (!ui.cmdCells) {  // built once; later ticks only set the numbers
+    ui.cmdCells = [[], []];
+    const rows = [el("tr", {}, el("th"), cmd.map((c) => el("th", {}, c)))];
+    ["left", "right"].forEach((s, i) => rows.push(el("tr", {}, el("td", {}, s),
+      cmd.map((c) => { const td = el("td", { dataset: { cmd: `${s}-${c}` } }); ui.cmdCells[i].push(td); return td; }))));
+    fill($("commands"), rows);
+  }
+  m.commands.forEach((row, i) => row.forEach((v, j) => { ui.cmdCells[i][j].textContent = v.toFixed(3); }));
   const sf = m.safety || {};
   $("safety").textContent = "safety: " + Object.entries(sf).map(([k, v]) => `${k}=${typeof v === "object" ? JSON.stringify(v) : v}`).join("  ");
   $("latency").textContent = "latency (ms): " + (Object.entries(m.latency_ms).map(([k, v]) => `${k} ${v.toFixed(2)}`).join("  ") || "—");
@@ -103,7 +110,8 @@ function render(m) {
   pill("pill-watchdog", "watchdog " + (sf.watchdog ?? "?"), sf.watchdog === "ok" || sf.watchdog === true ? "ok" : "bad");
   pill("pill-rtf", "RTF " + m.rtf.toFixed(2), m.rtf >= 0.95 ? "ok" : "warn");
   $("inject-state").dataset.injecting = m.injecting ? JSON.stringify(m.injecting) : "";
-  $("banners").innerHTML = (m.banners || []).map((b) => `<div>${b}</div>`).join("");
+  const banners = (m.banners || []).join("\n");
+  if (banners !== ui.banners) { ui.banners = banners; fill($("banners"), (m.banners || []).map((b) => el("div", {}, b))); }
   const rec = m.recording;
   $("rec-progress").value = rec && !rec.finished ? rec.done : 0;
   $("rec-state").textContent = rec ? (rec.finished ? (rec.error ? "recording failed: " + rec.error : `recorded ${rec.label} (ids ${(rec.ids || []).join(", ")})`) : `recording ${rec.label}… ${rec.done}/${rec.steps}`) : "";

@@ -1,6 +1,7 @@
 // Labelling: record, "that was wrong", trajectory list, playback, relabel/tag/delete/undo, counts.
 import { api, decodeFrames, del, get, patch, post } from "./api.js";
 import { act, toast, ui } from "./app.js";
+import { el, fill as fillNode } from "./dom.js";
 import { drawCounts } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
@@ -21,7 +22,17 @@ function filters() {
 }
 
 function classOptions(selected) {
-  return ui.meta.classes.map((c) => `<option ${c === selected ? "selected" : ""}>${c}</option>`).join("");
+  return ui.meta.classes.map((c) => el("option", { value: c, selected: c === selected }, c));
+}
+
+function trajectoryRow(r) {
+  return el("tr", { dataset: { id: r.id } },
+    el("td", {}, r.id),
+    el("td", {}, el("select", { class: "relabel" }, classOptions(r.label))),
+    el("td", {}, r.side), el("td", {}, r.operator), el("td", {}, r.source),
+    el("td", { class: "tags" }, r.tags.join(", ")),
+    el("td", {}, el("button", { class: "play" }, "play"), " ",
+      el("button", { class: "tag-add" }, "+tag"), " ", el("button", { class: "delete" }, "delete")));
 }
 
 export async function refreshList() {
@@ -29,11 +40,8 @@ export async function refreshList() {
   try { data = await get("/api/trajectories?" + filters()); }
   catch (e) { $("traj-total").textContent = e.message; return; }
   $("traj-total").textContent = `${data.total} trajectories`;
-  const rows = data.items.map((r) => `<tr data-id="${r.id}">
-    <td>${r.id}</td><td><select class="relabel">${classOptions(r.label)}</select></td><td>${r.side}</td>
-    <td>${r.operator}</td><td>${r.source}</td><td class="tags">${r.tags.join(", ")}</td>
-    <td><button class="play">play</button> <button class="tag-add">+tag</button> <button class="delete">delete</button></td></tr>`);
-  $("traj-table").innerHTML = "<tr><th>id</th><th>label</th><th>patch</th><th>operator</th><th>source</th><th>tags</th><th></th></tr>" + rows.join("");
+  const head = el("tr", {}, ["id", "label", "patch", "operator", "source", "tags", ""].map((h) => el("th", {}, h)));
+  fillNode($("traj-table"), head, data.items.map(trajectoryRow));
 }
 
 async function refreshCounts() {
@@ -41,8 +49,9 @@ async function refreshCounts() {
     const c = await get("/api/counts");
     drawCounts($("counts"), c.counts, c.classes);
     const s = await get("/api/suggestions");
-    $("suggestions").innerHTML = s.items.map((x) => `<li><b>${x.class}</b> <span class="muted">${x.why}</span></li>`).join("") || "<li class=muted>nothing stands out</li>";
-  } catch (e) { $("suggestions").innerHTML = `<li class=muted>${e.message}</li>`; }
+    const items = s.items.map((x) => el("li", {}, el("b", {}, x.class), " ", el("span", { class: "muted" }, x.why)));
+    fillNode($("suggestions"), items.length ? items : [el("li", { class: "muted" }, "nothing stands out")]);
+  } catch (e) { fillNode($("suggestions"), el("li", { class: "muted" }, e.message)); }
 }
 
 export function onStoreRev() { refreshList(); refreshCounts(); }

@@ -1,6 +1,7 @@
 // Retrain: start/cancel, progress and curves, comparison with the current model, model list.
 import { get, post } from "./api.js";
 import { act, ui } from "./app.js";
+import { el, fill } from "./dom.js";
 import { drawConfusion, drawCurves } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
@@ -13,10 +14,12 @@ function renderResult(job) {
   const neu = job.metrics || {};
   const names = ui.meta.classes;
   const pcur = cur.per_class || [], pnew = neu.per_class || [];
-  const rows = [`<tr><th></th><th>current ${job.current ? job.current.version : "(none)"}</th><th>new ${job.version}</th></tr>`,
-    `<tr><td><b>val ACC</b></td><td>${pct(cur.acc)}</td><td>${pct(neu.acc)}</td></tr>`];
-  names.forEach((n, i) => rows.push(`<tr><td>${n}</td><td>${pct(pcur[i])}</td><td>${pct(pnew[i])}</td></tr>`));
-  $("tr-compare").innerHTML = rows.join("");
+  const rows = [
+    el("tr", {}, el("th"), el("th", {}, `current ${job.current ? job.current.version : "(none)"}`), el("th", {}, `new ${job.version}`)),
+    el("tr", {}, el("td", {}, el("b", {}, "val ACC")), el("td", {}, pct(cur.acc)), el("td", {}, pct(neu.acc))),
+  ];
+  names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])))));
+  fill($("tr-compare"), rows);
   drawConfusion($("cm-current"), cur.confusion, names);
   drawConfusion($("cm-new"), neu.confusion, names);
   $("tr-result").classList.remove("hidden");
@@ -38,13 +41,19 @@ export function onJob(job) {
   if (job.state === "done" && shownResult !== job.version) { shownResult = job.version; renderResult(job); }
 }
 
+function modelRow(v, active) {
+  const on = v.version === active;
+  return el("tr", { dataset: { version: v.version }, class: on ? "selected" : "" },
+    el("td", {}, v.version + (on ? " (active)" : "")), el("td", {}, pct((v.metrics || {}).acc)),
+    el("td", {}, (v.data_hash || "").slice(0, 10)), el("td", {}, new Date(v.created * 1000).toLocaleString()),
+    el("td", {}, v.note), el("td", {}, on ? null : el("button", { class: "activate" }, "activate")));
+}
+
 export async function onModelsRev() {
   let m;
-  try { m = await get("/api/models"); } catch (e) { $("model-table").innerHTML = `<tr><td>${e.message}</td></tr>`; return; }
-  $("model-table").innerHTML = "<tr><th>version</th><th>val ACC</th><th>data hash</th><th>date</th><th>note</th><th></th></tr>" +
-    m.items.map((v) => `<tr data-version="${v.version}" class="${v.version === m.active ? "selected" : ""}"><td>${v.version}${v.version === m.active ? " (active)" : ""}</td>
-      <td>${pct(v.metrics.acc)}</td><td>${(v.data_hash || "").slice(0, 10)}</td><td>${new Date(v.created * 1000).toLocaleString()}</td><td>${v.note}</td>
-      <td>${v.version === m.active ? "" : '<button class="activate">activate</button>'}</td></tr>`).join("");
+  try { m = await get("/api/models"); } catch (e) { fill($("model-table"), el("tr", {}, el("td", {}, e.message))); return; }
+  const head = el("tr", {}, ["version", "val ACC", "data hash", "date", "note", ""].map((h) => el("th", {}, h)));
+  fill($("model-table"), head, m.items.map((v) => modelRow(v, m.active)));
 }
 
 export function initTrain() {
