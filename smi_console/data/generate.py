@@ -16,7 +16,9 @@ process runs a job, so a seed gives the same bytes for any number of workers.
 
 from __future__ import annotations
 
+import logging
 import os
+import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -28,6 +30,8 @@ from smi_console.classes import CLASS_SLUGS, parse_classes
 from smi_console.data.meta import SUPPORTS, Support, TrajectoryMeta
 from smi_console.errors import ConfigError, SimulationError, check_choice
 from smi_console.skin.frame import SIDES, TRAJECTORY_STEPS, Side
+
+log = logging.getLogger(__name__)
 
 PAPER_TOTAL = 1038  # trajectories in the paper's dataset (section II-D)
 MAX_ATTEMPTS = 3  # simulations of one job before generation gives up
@@ -166,6 +170,16 @@ def run_job(
             return _simulate(job, seed, attempt, config, performer)
         except SimulationError as exc:
             error = exc
+            log.warning(
+                "job %d (%s, %s, %s) attempt %d of %d: %s; retrying from a derived seed",
+                job.index,
+                job.label,
+                job.side,
+                job.operator,
+                attempt + 1,
+                MAX_ATTEMPTS,
+                exc,
+            )
     raise SimulationError(f"job {job.index} ({job.label}) failed {MAX_ATTEMPTS} times: {error}")
 
 
@@ -239,28 +253,68 @@ def iter_generate(
         yield from pool.imap(_run_indexed, [(j, config) for j in jobs], chunksize=1)
 
 
-def generate(
+@dataclass(frozen=True)
+class GenerateSummary:
+    """What a :func:`generate_dataset` run wrote.
+
+    Attributes:
+        ids: store ids of the new trajectories, in job order.
+        retried: job indices whose first simulation was unstable (MuJoCo warning) and
+            that were simulated again from a derived seed (``params["attempt"] > 0``).
+        simulations: simulations run in all (trajectories plus retries).
+        seconds: wall time of the run (s).
+    """
+
+    ids: tuple[int, ...]
+    retried: tuple[int, ...]
+    simulations: int
+    seconds: float
+
+    def __str__(self) -> str:
+        n = len(self.ids)
+        rate = n / self.seconds if self.seconds > 0 else float("nan")
+        text = f"{n} trajectories in {self.seconds:.1f} s ({rate:.2f} traj/s), "
+        text += f"{len(self.retried)} retried after a MuJoCo instability"
+        if self.retried:
+            shown = ", ".join(str(j) for j in self.retried[:10])
+            text += f" (jobs {shown}{', ...' if len(self.retried) > 10 else ''})"
+        return text
+
+
+def generate_dataset(
     config: GenerateConfig,
     out: str | os.PathLike[str],
     *,
     batch: int = 16,
     progress: bool = True,
-) -> list[int]:
-    """Generate ``config`` into the store at ``out`` (created if needed); the new ids.
+) -> GenerateSummary:
+    """Generate ``config`` into the store at ``out`` (created if needed); what was written.
 
     Trajectories are committed in batches of ``batch`` (each batch atomically), in job
-    order, so an interrupted run keeps every finished batch.
+    order, so an interrupted run keeps every finished batch. A job whose simulation
+    MuJoCo reports unstable is run again from a derived seed (logged as a warning); the
+    summary counts those.
     """
+    import time
+
     from tqdm import tqdm
 
     from smi_console.data.store import Store
 
+    t0 = time.perf_counter()
     jobs = plan_jobs(config)
     ids: list[int] = []
+    retried: list[int] = []
+    simulations = 0
     pending: list[tuple[np.ndarray, TrajectoryMeta]] = []
     with Store.create(Path(out), exist_ok=True) as store:
         bar = tqdm(total=len(jobs), unit="traj", disable=not progress, desc="generate")
-        for item in iter_generate(config, jobs):
+        for job, item in zip(jobs, iter_generate(config, jobs), strict=True):
+            attempt = int(item[1].params.get("attempt", 0))
+            simulations += attempt + 1
+            if attempt:
+                retried.append(job.index)
+                bar.set_postfix(retried=len(retried))
             pending.append(item)
             bar.update(1)
             if len(pending) >= batch:
@@ -269,4 +323,25 @@ def generate(
         if pending:
             ids += store.append_many(pending)
         bar.close()
-    return ids
+    summary = GenerateSummary(tuple(ids), tuple(retried), simulations, time.perf_counter() - t0)
+    if retried:
+        log.warning("generate: %s", summary)
+    return summary
+
+
+def generate(
+    config: GenerateConfig,
+    out: str | os.PathLike[str],
+    *,
+    batch: int = 16,
+    progress: bool = True,
+) -> list[int]:
+    """Generate ``config`` into the store at ``out``; the new ids.
+
+    :func:`generate_dataset` with its summary printed to stderr when ``progress`` is on
+    (retries are always logged as warnings).
+    """
+    summary = generate_dataset(config, out, batch=batch, progress=progress)
+    if progress:
+        print(f"generate: {summary}", file=sys.stderr)
+    return list(summary.ids)

@@ -2,17 +2,31 @@
 
 from __future__ import annotations
 
+import logging
 from collections import Counter
 from dataclasses import replace
 
+import mujoco
 import numpy as np
 import pytest
 
 from smi_console.classes import CLASS_SLUGS
 from smi_console.cli import main
-from smi_console.data.generate import GenerateConfig, iter_generate, plan_jobs, run_job
+from smi_console.data.generate import (
+    MAX_ATTEMPTS,
+    GenerateConfig,
+    generate_dataset,
+    iter_generate,
+    plan_jobs,
+    run_job,
+)
 from smi_console.data.store import Store
-from smi_console.errors import ConfigError, UnknownNameError
+from smi_console.errors import ConfigError, SimulationError, UnknownNameError
+from smi_console.sim.hand import attach_hand
+from smi_console.sim.operators import get_operator
+from smi_console.sim.performer import Performer
+from smi_console.sim.scene import Scene, SceneConfig, build_spec
+from smi_console.skin.layout import patch_layout
 
 SHORT = GenerateConfig(steps=90, warmup=20, workers=1)
 
@@ -71,6 +85,19 @@ def test_trick_one_alternates_the_patch_and_keeps_the_mirrored_order():
     config = replace(SHORT, classes=("torque-left",), per_class=2)
     sides = [meta.side for _, meta in iter_generate(config)]
     assert sorted(sides) == ["left", "right"]
+    # The same trial on both patches gives the same frames cell by cell (mirrored order),
+    # not the frames of the cells at the same (x, y) on both patches (geometric order).
+    config = replace(config, per_class=1, prior_probability=0.0)
+    job = plan_jobs(config)[0]
+    x = {s: run_job(replace(job, side=s), config)[0].reshape(-1, 43, 7) for s in ("left", "right")}
+    right, left = patch_layout("right").centres, patch_layout("left").centres
+    same_xy = [int(np.argmin(np.linalg.norm(left[:, :2] - c[:2], axis=1))) for c in right]
+    load_r = x["right"][:, :, :3].sum(axis=2).mean(axis=0)
+    load_l = x["left"][:, :, :3].sum(axis=2).mean(axis=0)
+    assert load_r.max() > 0.1  # the hand loads some cells
+    assert np.corrcoef(load_r, load_l)[0, 1] > 0.99
+    assert np.corrcoef(load_r, load_l[same_xy])[0, 1] < 0.9
+    assert np.abs(x["right"][:, :, :4] - x["left"][:, :, :4]).mean() < 0.005
 
 
 def test_generate_cli_writes_a_store_and_the_same_seed_gives_the_same_data(tmp_path):
@@ -105,3 +132,34 @@ def test_generate_cli_writes_a_store_and_the_same_seed_gives_the_same_data(tmp_p
             hashes.append(store.data_hash())
     assert hashes[0] == hashes[1]
     assert main(["generate", "--out", str(tmp_path / "c"), "--classes", "wave"]) == 2
+
+
+def test_a_default_style_run_needs_no_retries_and_reports_them(tmp_path):
+    config = GenerateConfig(per_class=1, workers=2)  # every class, full length, as the default
+    summary = generate_dataset(config, tmp_path / "store", progress=False)
+    assert len(summary.ids) == len(CLASS_SLUGS)
+    with Store.open(tmp_path / "store", readonly=True) as store:
+        attempts = [r.meta.params["attempt"] for r in store.records()]
+    assert len(attempts) == len(CLASS_SLUGS)
+    assert sum(a > 0 for a in attempts) <= 1  # nearly all simulations stable first time
+    assert len(summary.retried) == sum(a > 0 for a in attempts)
+    assert summary.simulations == len(attempts) + sum(attempts)
+    assert f"{len(summary.retried)} retried" in str(summary)
+
+
+def test_an_unstable_job_is_retried_visibly_then_fails_loudly(tmp_path, monkeypatch, caplog):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
+    # A rigid PLA mount diverges with implicitfast at 1 ms: every attempt is unstable.
+    config = replace(SHORT, support="pla", classes=("torque-left",), per_class=1)
+    job = replace(plan_jobs(config)[0], side="right")
+    cfg = SceneConfig(kind="bench", support="pla", side="right")
+    spec = build_spec(cfg)
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    attach_hand(spec, get_operator(job.operator).hand)
+    performer = Performer(Scene(cfg, spec), "right")
+    with caplog.at_level(logging.WARNING, logger="smi_console.data.generate"):
+        with pytest.raises(SimulationError, match=f"failed {MAX_ATTEMPTS} times"):
+            run_job(job, config, performer=performer)
+    retries = [r for r in caplog.records if "retrying" in r.getMessage()]
+    assert len(retries) == MAX_ATTEMPTS
+    assert "mjWARN_BADQACC" in retries[0].getMessage()
