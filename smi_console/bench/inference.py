@@ -1,8 +1,9 @@
 """``smi-console bench inference``: streaming latency per 100 Hz tick, both patches.
 
 Ours: :class:`StreamingClassifier` (hand-written numpy step, input validation on).
+Also ours with ``engine="onnxruntime"`` (the exported step, validation on).
 Baseline: the same model in eager PyTorch, ``nn.LSTM`` stepped one frame at a time
-(``no_grad``, batch 2, state carried). Also onnxruntime on the exported step. The
+(``no_grad``, batch 2, state carried). The
 engines alternate in rounds so that they see the same machine load.
 """
 
@@ -10,9 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -63,7 +62,6 @@ def run(args: argparse.Namespace) -> dict:
     import torch
 
     from smi_console.classifier.checkpoint import load_model
-    from smi_console.classifier.export import export_step, onnx_session
     from smi_console.classifier.model import count_parameters
     from smi_console.classifier.stream import StreamingClassifier
 
@@ -77,14 +75,8 @@ def run(args: argparse.Namespace) -> dict:
     rng = np.random.default_rng(0)
     frames = rng.random((per_round + 50, 2, info.frame_width)).astype(np.float32)
     cols = torch.as_tensor(np.asarray(info.columns))
-    hid = model.config.hidden
-    with tempfile.TemporaryDirectory() as tmp:
-        sess = onnx_session(export_step(model, info, Path(tmp) / "step.onnx"))
-
-    state = {
-        "torch": None,
-        "onnx": (np.zeros((2, hid), np.float32), np.zeros((2, hid), np.float32)),
-    }
+    stream_ort = StreamingClassifier(model, info, engine="onnxruntime")
+    state = {"torch": None}
 
     def torch_tick(f: np.ndarray) -> np.ndarray:
         with torch.no_grad():
@@ -93,13 +85,11 @@ def run(args: argparse.Namespace) -> dict:
             state["torch"] = out.state
             return torch.softmax(out.logits[:, 0], -1).numpy()
 
-    def onnx_tick(f: np.ndarray) -> np.ndarray:
-        h, c = state["onnx"]
-        p, h, c = sess.run(None, {"frames": f, "h": h, "c": c})
-        state["onnx"] = (h, c)
-        return p
-
-    engines = {"ours_numpy": stream.step, "baseline_nn_lstm": torch_tick, "onnxruntime": onnx_tick}
+    engines = {
+        "ours_numpy": stream.step,
+        "ours_onnxruntime": stream_ort.step,
+        "baseline_nn_lstm": torch_tick,
+    }
     times: dict[str, list[float]] = {k: [] for k in engines}
     worst = 0.0
     for r in range(rounds):
@@ -122,6 +112,7 @@ def run(args: argparse.Namespace) -> dict:
         "speedup_p99": base["p99_ms"] / ours["p99_ms"],
         "target_p99_ms": TARGET_P99_MS,
         "meets_target": bool(ours["p99_ms"] <= TARGET_P99_MS),
+        "meets_target_onnxruntime": bool(res["ours_onnxruntime"]["p99_ms"] <= TARGET_P99_MS),
         "max_abs_diff_vs_torch": worst,
         "load_average_1min": os.getloadavg()[0],
     }

@@ -7,6 +7,7 @@ step and the classifier head. ``B`` is dynamic (2 for both patches).
 
 from __future__ import annotations
 
+import io
 import warnings
 from pathlib import Path
 
@@ -62,19 +63,22 @@ def export_onnx(model_dir: str | Path, out: str | Path | None = None, *, opset: 
     return export_step(model, info, path, opset=opset)
 
 
-def export_step(model: ContactLSTM, info: ModelInfo, path: Path, *, opset: int = 17) -> Path:
-    """Export ``model``'s streaming step to ``path`` (TorchScript-based exporter)."""
+def export_step(
+    model: ContactLSTM, info: ModelInfo, path: Path | io.BytesIO, *, opset: int = 17
+) -> Path | io.BytesIO:
+    """Export ``model``'s streaming step to ``path`` or a buffer (TorchScript-based exporter)."""
     step = StreamStep(model.cpu().eval(), info).eval()
     hid = model.config.hidden
     args = (torch.rand(2, info.frame_width), torch.zeros(2, hid), torch.zeros(2, hid))
     axes = {name: {0: "batch"} for name in (*INPUT_NAMES, *OUTPUT_NAMES)}
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if isinstance(path, Path):
+        path.parent.mkdir(parents=True, exist_ok=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the legacy exporter's deprecation notice
         torch.onnx.export(
             step,
             args,
-            str(path),
+            path if isinstance(path, io.BytesIO) else str(path),
             input_names=list(INPUT_NAMES),
             output_names=list(OUTPUT_NAMES),
             dynamic_axes=axes,
@@ -84,17 +88,19 @@ def export_step(model: ContactLSTM, info: ModelInfo, path: Path, *, opset: int =
     return path
 
 
-def onnx_session(path: str | Path):
-    """An onnxruntime session on one thread (latency, not throughput)."""
+def onnx_session(path: str | Path | bytes):
+    """An onnxruntime session on one thread (latency, not throughput), from a file or bytes."""
     import onnxruntime as ort
 
     opts = ort.SessionOptions()
     opts.intra_op_num_threads = 1
     opts.inter_op_num_threads = 1
     try:
-        return ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+        src = path if isinstance(path, bytes) else str(path)
+        return ort.InferenceSession(src, opts, providers=["CPUExecutionProvider"])
     except Exception as exc:  # onnxruntime raises its own exception types
-        raise ModelError(f"{path}: not a loadable ONNX model ({exc})") from None
+        where = "the model bytes" if isinstance(path, bytes) else str(path)
+        raise ModelError(f"{where}: not a loadable ONNX model ({exc})") from None
 
 
 def check_onnx(path: str | Path, model: ContactLSTM, info: ModelInfo, steps: int = 50) -> float:

@@ -22,6 +22,7 @@ from smi_console.errors import ConfigError, InvalidFrameError, ShapeError
 from smi_console.skin.frame import SIDES, side_index, validate_frames
 
 StreamDtype = Literal["float32", "float64"]
+StreamEngine = Literal["numpy", "onnxruntime"]
 
 
 def _linear_layers(seq: torch.nn.Sequential) -> list[torch.nn.Linear]:
@@ -37,6 +38,9 @@ class StreamingClassifier:
         dtype: arithmetic precision of the step.
         n_streams: number of independent streams (patches) per tick.
         validate: check every input for shape, NaN/inf and the [0, 1] range.
+        engine: ``numpy`` (the hand-written step) or ``onnxruntime`` (the exported step,
+            one thread; float32 only; one C++ call a tick, a shorter latency tail when
+            other Python threads compete for the interpreter).
     """
 
     def __init__(
@@ -47,9 +51,14 @@ class StreamingClassifier:
         dtype: StreamDtype = "float32",
         n_streams: int = 2,
         validate: bool = True,
+        engine: StreamEngine = "numpy",
     ) -> None:
         if dtype not in ("float32", "float64"):
             raise ConfigError(f"dtype must be float32 or float64, got {dtype!r}")
+        if engine not in ("numpy", "onnxruntime"):
+            raise ConfigError(f"engine must be numpy or onnxruntime, got {engine!r}")
+        if engine == "onnxruntime" and dtype != "float32":
+            raise ConfigError("the onnxruntime engine runs in float32 only")
         if n_streams < 1:
             raise ConfigError(f"n_streams must be >= 1, got {n_streams}")
         self.info = info
@@ -59,6 +68,8 @@ class StreamingClassifier:
         self._dt = np.dtype(dtype)
         self._act = info.config.activation
         self._build(model, info)
+        self._ort = _ort_session(model, info) if engine == "onnxruntime" else None
+        self.engine = engine
         self.reset()
 
     @classmethod
@@ -157,6 +168,8 @@ class StreamingClassifier:
             ``(n_streams, n_classes)`` class probabilities.
         """
         x = self._check(frames) if self.validate else frames
+        if self._ort is not None:
+            return self._step_ort(x)
         z = x.astype(self._dt, copy=False)
         for w, b in self._enc:
             z = self._apply_act(np.add(z @ w, b))
@@ -188,6 +201,31 @@ class StreamingClassifier:
         out /= out.sum(axis=1, keepdims=True)
         return out
 
+    def _step_ort(self, x: np.ndarray) -> np.ndarray:
+        e = self._e
+        h = self._xh[:, e:]
+        probs, h_next, c_next = self._ort.run(
+            None,
+            {
+                "frames": x.astype(np.float32, copy=False),
+                "h": np.ascontiguousarray(h),
+                "c": self._c,
+            },
+        )
+        h[:] = h_next
+        self._c[:] = c_next
+        return probs
+
     def run(self, frames: np.ndarray) -> np.ndarray:
         """Step through ``(T, n_streams, 301)`` frames; returns ``(T, n_streams, C)``."""
         return np.stack([self.step(f) for f in np.asarray(frames)])
+
+
+def _ort_session(model: ContactLSTM, info: ModelInfo):
+    import io
+
+    from smi_console.classifier.export import export_step, onnx_session
+
+    buf = io.BytesIO()
+    export_step(model, info, buf)
+    return onnx_session(buf.getvalue())

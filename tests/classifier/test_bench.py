@@ -10,7 +10,7 @@ def _args(**kw) -> argparse.Namespace:
 def test_inference_benchmark_reports_ours_beside_eager_nn_lstm_and_agrees_with_it():
     res = inference.run(_args(model=None, ticks=400, rounds=2))
     assert res["model_parameters"] == 681_523
-    for name in ("ours_numpy", "baseline_nn_lstm", "onnxruntime"):
+    for name in ("ours_numpy", "ours_onnxruntime", "baseline_nn_lstm"):
         assert 0 < res[name]["p50_ms"] <= res[name]["p99_ms"]
     assert res["max_abs_diff_vs_torch"] < 1e-5
 

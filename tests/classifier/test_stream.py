@@ -18,10 +18,13 @@ def _batch_probs(model, info, x):
     return torch.softmax(logits, -1).numpy()
 
 
-@pytest.mark.parametrize("dtype", ["float32", "float64"])
-def test_streaming_equals_the_batch_model_within_1e_5(trained, dtype):
+@pytest.mark.parametrize(
+    ("dtype", "engine"),
+    [("float32", "numpy"), ("float64", "numpy"), ("float32", "onnxruntime")],
+)
+def test_streaming_equals_the_batch_model_within_1e_5(trained, dtype, engine):
     model_dir, _ = trained
-    stream = StreamingClassifier.load(model_dir, dtype=dtype)
+    stream = StreamingClassifier.load(model_dir, dtype=dtype, engine=engine)
     x = rand_frames((2, 200, 301), seed=1)
     got = stream.run(x.transpose(1, 0, 2)).transpose(1, 0, 2)
     model, info = load_model(model_dir)
@@ -46,8 +49,9 @@ def test_streaming_with_excluded_modalities_selects_the_columns_itself(tiny):
     assert np.abs(got - _batch_probs(r.model, r.info, x)).max() < 1e-5
 
 
-def test_reset_of_one_side_restarts_only_that_patch(trained):
-    stream = StreamingClassifier.load(trained[0])
+@pytest.mark.parametrize("engine", ["numpy", "onnxruntime"])
+def test_reset_of_one_side_restarts_only_that_patch(trained, engine):
+    stream = StreamingClassifier.load(trained[0], engine=engine)
     x = rand_frames((30, 2, 301), seed=3)
     stream.run(x)
     h_before, _ = stream.state
