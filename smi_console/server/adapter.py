@@ -43,8 +43,8 @@ def _intent(cmd: Command) -> Any:
     if isinstance(cmd, live.Teleop):
         return c.Teleop(enabled=cmd.enabled)
     if isinstance(cmd, live.SwapModel):
-        name = None if cmd.model_dir is None else Path(cmd.model_dir).name
-        return c.SwapModel(model_dir=cmd.model_dir, name=name)
+        name = cmd.name or (None if cmd.model_dir is None else Path(cmd.model_dir).name)
+        return c.SwapModel(model_dir=cmd.model_dir, classifier=cmd.classifier, name=name)
     simple = {
         live.StopInject: c.StopInject,
         live.EStop: c.EStop,

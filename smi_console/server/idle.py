@@ -92,7 +92,7 @@ class IdleLoop:
         elif isinstance(cmd, Teleop):
             self._teleop = bool(cmd.enabled) and not self._estop
         elif isinstance(cmd, SwapModel):
-            self._model = None if cmd.model_dir is None else Path(cmd.model_dir).name
+            self._model = cmd.name or (None if cmd.model_dir is None else Path(cmd.model_dir).name)
         elif isinstance(cmd, Inject):
             self._injecting = {"motion": cmd.motion, "sides": list(cmd.sides), "hold": cmd.hold}
             self._inject_until = float("inf") if cmd.hold else t + cmd.duration_s

@@ -67,9 +67,15 @@ class ResetScene:
 
 @dataclass(frozen=True)
 class SwapModel:
-    """Load a classifier from ``model_dir`` (``None`` disables classification)."""
+    """Swap in a classifier (``model_dir`` ``None``: classification off).
+
+    The console loads the checkpoint in the request's worker thread and passes it as
+    ``classifier``, so the loop's tick only swaps a reference.
+    """
 
     model_dir: str | None  # folder with the checkpoint
+    classifier: Any = None  # the loaded streaming classifier (None: the loop loads it)
+    name: str | None = None  # shown in views (default: the folder name)
 
 
 Command = Inject | StopInject | Poke | EStop | Release | Teleop | ResetScene | SwapModel

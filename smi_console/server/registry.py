@@ -170,8 +170,8 @@ class ModelRegistry:
             self._write(doc)
         return entry
 
-    def rollback(self) -> ModelVersion:
-        """Activate the version registered before the active one."""
+    def previous(self) -> ModelVersion:
+        """The version registered before the active one (what :meth:`rollback` activates)."""
         vs = self.versions()
         act = self.active()
         if act is None or len(vs) < 2:
@@ -179,4 +179,8 @@ class ModelRegistry:
         i = [v.version for v in vs].index(act.version)
         if i == 0:
             raise ModelError(f"{act.version} is the oldest version; nothing to roll back to")
-        return self.activate(vs[i - 1].version)
+        return vs[i - 1]
+
+    def rollback(self) -> ModelVersion:
+        """Activate the version registered before the active one."""
+        return self.activate(self.previous().version)

@@ -62,3 +62,23 @@ def client(console_state: ConsoleState) -> Iterator[TestClient]:
     """An in-process client of the app."""
     with TestClient(create_app(console_state)) as c:
         yield c
+
+
+def tiny_model(folder: Path, seed: int = 0) -> Path:
+    """A real (untrained) classifier checkpoint with a few hundred parameters."""
+    import torch
+
+    from smi_console.classifier.checkpoint import ModelInfo, save_model
+    from smi_console.classifier.model import ContactLSTM, ModelConfig
+
+    torch.manual_seed(seed)
+    cfg = ModelConfig(encoder=(4,), hidden=4, classifier=(4,), predictor=(4,))
+    info = ModelInfo(
+        config=cfg,
+        classes=CLASS_SLUGS,
+        columns=tuple(range(FRAME_WIDTH)),
+        modalities=("force", "proximity", "acceleration"),
+        mean=np.zeros(FRAME_WIDTH, np.float32),
+        std=np.ones(FRAME_WIDTH, np.float32),
+    )
+    return save_model(folder, ContactLSTM(cfg), info)

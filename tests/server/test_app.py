@@ -10,6 +10,7 @@ from fastapi.testclient import TestClient
 from smi_console.classes import CLASS_SLUGS
 from smi_console.server import ConsoleState
 from smi_console.skin.frame import FRAME_WIDTH, TRAJECTORY_STEPS
+from tests.server.conftest import tiny_model
 
 
 def _wait_frames(state: ConsoleState, n: int = TRAJECTORY_STEPS, timeout: float = 10.0) -> None:
@@ -217,10 +218,7 @@ def test_models_list_activate_and_rollback(
     assert client.post("/api/models/rollback").status_code == 400
     reg = console_state.registry
     for k in range(2):
-        src = tmp_path / f"m{k}"
-        src.mkdir()
-        (src / "model.json").write_text("{}")
-        reg.add(src, copy=True, metrics={"acc": 0.5 + k / 10})
+        reg.add(tiny_model(tmp_path / f"m{k}", seed=k), copy=True, metrics={"acc": 0.5 + k / 10})
     assert client.post("/api/models/v0002/activate").json()["version"] == "v0002"
     time.sleep(0.1)
     assert console_state.loop.view().model == "v0002"
@@ -230,6 +228,26 @@ def test_models_list_activate_and_rollback(
         "v0002",
         "v0001",
     ]
+
+
+def test_a_model_that_does_not_load_is_never_active(
+    client: TestClient, console_state: ConsoleState, tmp_path
+) -> None:
+    reg = console_state.registry
+    reg.add(tiny_model(tmp_path / "good"), copy=True)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "model.json").write_text("{}")
+    reg.add(bad, copy=True)
+    assert client.post("/api/models/v0001/activate").status_code == 200
+    revs = client.get("/api/status").json()["revs"]["models"]
+    r = client.post("/api/models/v0002/activate")
+    assert r.status_code == 400 and "did not load" in r.json()["detail"]
+    time.sleep(0.1)
+    assert reg.active().version == "v0001"
+    assert client.get("/api/models").json()["active"] == "v0001"
+    assert console_state.loop.view().model == "v0001"
+    assert client.get("/api/status").json()["revs"]["models"] == revs
 
 
 def test_training_is_a_503_when_the_console_has_no_job_runner(client: TestClient) -> None:
@@ -282,3 +300,29 @@ def test_two_tabs_see_the_same_state_and_each_others_actions(client: TestClient)
 
         ma, mb = latched(a), latched(b)
         assert ma["revs"] == mb["revs"]
+
+
+def test_activation_loads_the_model_before_the_loop_sees_it(tmp_path) -> None:
+    from smi_console.classifier.stream import StreamingClassifier
+    from smi_console.server import IdleLoop, ModelRegistry, ServerConfig, create_app, live
+    from smi_console.server.adapter import _intent
+
+    class SeenLoop(IdleLoop):
+        def __init__(self) -> None:
+            super().__init__()
+            self.seen: list = []
+
+        def submit(self, command) -> None:
+            self.seen.append(command)
+            super().submit(command)
+
+    loop = SeenLoop()
+    reg = ModelRegistry(tmp_path / "models")
+    reg.add(tiny_model(tmp_path / "m"), copy=True)
+    state = ConsoleState(ServerConfig(port=0, viser=False), loop, registry=reg)
+    with TestClient(create_app(state)) as c:
+        assert c.post("/api/models/v0001/activate").status_code == 200
+    (cmd,) = [s for s in loop.seen if isinstance(s, live.SwapModel)]
+    assert isinstance(cmd.classifier, StreamingClassifier) and cmd.name == "v0001"
+    intent = _intent(cmd)  # what the control loop receives: nothing left to load
+    assert intent.classifier is cmd.classifier and intent.name == "v0001"

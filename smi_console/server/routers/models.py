@@ -7,17 +7,37 @@ from typing import Any
 
 from fastapi import APIRouter, Depends
 
+from smi_console.errors import ModelError
 from smi_console.server import live
+from smi_console.server.registry import ModelVersion
 from smi_console.server.routers.deps import get_state, need
 from smi_console.server.state import ConsoleState
 
 router = APIRouter(prefix="/api", tags=["models"])
 
 
-def _activate(state: ConsoleState, version: str) -> dict[str, Any]:
-    entry = state.registry.activate(version)
-    state.loop.submit(live.SwapModel(model_dir=entry.path))
-    state.revs.models += 1
+def load_classifier(model_dir: str) -> Any:
+    """The streaming classifier of a model folder (seconds: never on the loop thread)."""
+    from smi_console.classifier.stream import StreamingClassifier
+
+    return StreamingClassifier.load(model_dir)
+
+
+def _activate(state: ConsoleState, entry: ModelVersion) -> dict[str, Any]:
+    """Load ``entry`` here (the request's worker thread), then point the registry and loop at it.
+
+    A model that does not load raises :class:`ModelError` (400) and changes nothing.
+    """
+    try:
+        clf = load_classifier(entry.path)
+    except Exception as exc:  # any failure to load leaves the active model as it was
+        raise ModelError(
+            f"model {entry.version} did not load; the active model is kept ({exc})"
+        ) from exc
+    with state.lock:
+        state.registry.activate(entry.version)
+        state.loop.submit(live.SwapModel(model_dir=entry.path, classifier=clf, name=entry.version))
+        state.revs.models += 1
     return asdict(entry)
 
 
@@ -34,13 +54,10 @@ def list_models(state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
 @router.post("/models/{version}/activate", summary="Activate a version (the loop swaps models)")
 def activate(version: str, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
     need(state.registry, "the model registry")
-    with state.lock:
-        return _activate(state, version)
+    return _activate(state, state.registry.get(version))
 
 
 @router.post("/models/rollback", summary="Activate the version before the active one")
 def rollback(state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
     need(state.registry, "the model registry")
-    with state.lock:
-        entry = state.registry.rollback()
-        return _activate(state, entry.version)
+    return _activate(state, state.registry.previous())
