@@ -157,8 +157,10 @@ def _atomic_write_text(path: Path, text: str) -> None:
 
 
 def save_tensors(path: Path, tensors: dict[str, torch.Tensor]) -> None:
+    """Write ``tensors`` as safetensors to ``path`` atomically."""
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     save_file({k: v.detach().cpu().contiguous() for k, v in tensors.items()}, str(tmp))
+    os.chmod(tmp, 0o644)  # safetensors creates 0600 files; checkpoints are shared artefacts
     os.replace(tmp, path)
 
 
