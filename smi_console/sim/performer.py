@@ -45,10 +45,9 @@ def performer_scene(
         hand_side: the patch the hand will work on; default ``config.side`` for a bench,
             ``"right"`` for the robot.
 
-    Fingertips that land between the 7 mm force pads rest partly on the bare plate,
-    whose load no sensor reads (the patch model has no cell covers); the force loop then
-    presses until the pads carry the target force, as an operator watching the response
-    would.
+    Fingertips that land between the force pads rest on the cover plate; that load
+    reaches the cell's three force points (the readout shares it as a cover on three
+    supports would), so only a contact on the rim outside every cell goes unsensed.
     """
     from smi_console.sim.scene import Scene, build_spec
 

@@ -55,17 +55,18 @@ def runs() -> dict[str, np.ndarray]:
         rng = np.random.default_rng(100 + k)
         frames = performer.perform(Schedule(slug, op.draw(rng)), rng, steps=260)
         out[slug] = frames.reshape(260, 43, 7)[:, :, :3] * FORCE_RANGE_N
-    out["no-touch-variants"] = np.concatenate(
-        [
-            performer.perform(
-                Schedule("no-touch", MotionParams(phase=ph, hover=0.03)),
-                np.random.default_rng(1),
-                steps=200,
-            ).reshape(200, 43, 7)[:, :, :3]
-            * FORCE_RANGE_N
-            for ph in (0.1, 0.5, 0.9)
-        ]
-    )
+    variants = {
+        name: performer.perform(
+            Schedule("no-touch", MotionParams(phase=ph, hover=0.03)),
+            np.random.default_rng(1),
+            steps=200,
+        ).reshape(200, 43, 7)
+        for name, ph in (("nobody", 0.1), ("hover", 0.5), ("approach", 0.9))
+    }
+    out["no-touch-variants"] = np.concatenate([x[:, :, :3] for x in variants.values()])
+    out["no-touch-variants"] *= FORCE_RANGE_N
+    for name, x in variants.items():
+        out[f"no-touch-{name}-proximity"] = x[:, :, 3]
     return out
 
 
@@ -76,6 +77,21 @@ def _cells(forces: np.ndarray, threshold: float = 0.1) -> np.ndarray:
 def test_no_touch_never_loads_a_force_channel(runs):
     for key in ("no-touch", "no-touch-variants"):
         assert runs[key].max() < NOISE_FLOOR * FORCE_RANGE_N, key
+
+
+def test_no_touch_hover_and_approach_raise_proximity_without_force(runs):
+    # Nobody there (30 cm): proximity stays at its noise floor.
+    baseline = runs["no-touch-nobody-proximity"]
+    assert baseline.max() < 0.02
+    for name in ("hover", "approach"):  # a hand 3 cm over the patch / coming to ~2 cm
+        prox = runs[f"no-touch-{name}-proximity"]
+        assert prox.max() > 0.05 and prox.max() > 4 * baseline.max(), name
+        assert (prox.max(axis=1) > 0.02).mean() > 0.2, name  # seen in a share of the frames
+        assert prox.mean() > 3 * baseline.mean(), name
+    # The approach comes and goes: near frames and far frames in the same trajectory.
+    near = runs["no-touch-approach-proximity"].max(axis=1)
+    assert near.max() > 0.05 and near.min() < 0.02
+    assert runs["no-touch-variants"].max() < NOISE_FLOOR * FORCE_RANGE_N  # and never a force
 
 
 @pytest.mark.parametrize("slug", [s for s in CLASS_SLUGS if s != "no-touch"])
