@@ -19,17 +19,29 @@ ALL_SCENES = [
 def test_every_scene_steps_one_second_with_random_controls_without_warnings(config):
     scene = Scene(config)
     rng = np.random.default_rng(0)
-    m = scene.model
+    m, d = scene.model, scene.data
     lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
-    for _ in range(10):  # a new random target every 100 ms
-        scene.data.ctrl[:] = rng.uniform(lo, hi)
+    patches = [m.body(names.patch_body(s)).id for s in scene.sides]
+    start = {s: scene.patch_pose(s)[0] for s in scene.sides}
+    moved = dict.fromkeys(scene.sides, 0.0)
+    for _ in range(10):  # new random controls and loads every 100 ms
+        d.ctrl[:] = rng.uniform(lo, hi)  # the bench has no actuators
+        # A hand's worth of load on each patch: up to 5 N per axis, 0.1 N m per axis.
+        d.xfrc_applied[patches, :3] = rng.uniform(-5.0, 5.0, (len(patches), 3))
+        d.xfrc_applied[patches, 3:] = rng.uniform(-0.1, 0.1, (len(patches), 3))
         frames = [scene.step_frame() for _ in range(10)]
-    assert all(scene.data.warning[i].number == 0 for i in range(mujoco.mjtWarning.mjNWARNING))
+        for s in scene.sides:
+            moved[s] = max(moved[s], float(np.linalg.norm(scene.patch_pose(s)[0] - start[s])))
+    assert all(d.warning[i].number == 0 for i in range(mujoco.mjtWarning.mjNWARNING))
     assert set(frames[-1]) == set(scene.sides)
     for frame in frames[-1].values():
         assert frame.shape == (FRAME_WIDTH,) and frame.dtype == np.float32
         assert np.all((frame >= 0) & (frame <= 1))
-    assert np.all(np.isfinite(scene.data.qpos))
+    assert np.all(np.isfinite(d.qpos))
+    if config.kind == "bench":  # the loads really move the patch on its support
+        limit = (5e-4, 0.01) if config.support == "elastomer" else (1e-7, 5e-5)  # m
+        for s in scene.sides:
+            assert limit[0] < moved[s] < limit[1], (s, moved[s])
 
 
 def test_robot_scene_has_both_patches_and_bench_one():
