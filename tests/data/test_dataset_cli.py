@@ -83,11 +83,10 @@ def test_export_then_import_from_the_command_line(store, capsys, tmp_path):
     assert code == 2 and "already exists" in err
 
 
-def test_plot_either_writes_a_png_or_says_plotting_is_missing(store, capsys, tmp_path):
+def test_plot_writes_a_png_strip_of_every_class(store, capsys, tmp_path):
     path = str(store.path)
     store.close()
-    code, out, err = _run(capsys, "plot", path, "--out", str(tmp_path / "p.png"))
-    if code == 0:
-        assert (tmp_path / "p.png").stat().st_size > 0
-    else:
-        assert code == 2 and "smi_console.data.plot" in err
+    code, _, err = _run(capsys, "plot", path, "--out", str(tmp_path / "p.png"))
+    assert code == 0, err
+    png = (tmp_path / "p.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000

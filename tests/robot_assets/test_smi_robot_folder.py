@@ -1,3 +1,4 @@
+import json
 import re
 import subprocess
 import sys
@@ -39,9 +40,15 @@ def test_patch_includes_are_up_to_date_with_the_layout(tmp_path):
     script = Path(__file__).resolve().parents[2] / "scripts" / "make_patch_xml.py"
     if not script.is_file():  # installed package without the source tree
         return
-    before = {p: (ROBOT / p).read_text() for p in ("patch_left.xml", "patch_right.xml")}
-    code = f"import runpy, sys; sys.argv=['x']; m = runpy.run_path({str(script)!r}); print(m['patch_xml']('left'))"
+    code = (
+        "import json, runpy, sys; sys.argv = ['x']; "
+        f"m = runpy.run_path({str(script)!r}); "
+        "print(json.dumps({s: m['patch_xml'](s) for s in ('left', 'right')}))"
+    )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
-    assert out.strip() == before["patch_left.xml"].strip()
+    generated = json.loads(out)
+    for side in ("left", "right"):
+        on_disk = (ROBOT / f"patch_{side}.xml").read_text()
+        assert generated[side].strip() == on_disk.strip(), f"patch_{side}.xml is stale"
