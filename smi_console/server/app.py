@@ -26,6 +26,7 @@ from smi_console.errors import (
 from smi_console.paths import web_dir
 from smi_console.server.auth import TOKEN_COOKIE, TOKEN_PARAM, token_ok
 from smi_console.server.jobs import JobBusyError
+from smi_console.server.origin import OriginGuard
 from smi_console.server.recorder import RecordingBusyError
 from smi_console.server.routers import (
     control,
@@ -107,6 +108,8 @@ def create_app(state: ConsoleState) -> FastAPI:
         return JSONResponse(
             {"detail": f"internal error: {type(exc).__name__}: {exc}"}, status_code=500
         )
+
+    app.add_middleware(OriginGuard, bind_host=state.config.host)  # outermost: runs first
 
     for r in (meta, control, record, trajectories, transfer, train, models, stream):
         app.include_router(r.router)

@@ -15,6 +15,9 @@ from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConf
 from smi_console.server.dataset import Dataset
 from smi_console.skin.frame import FRAME_WIDTH, TRAJECTORY_STEPS
 
+LOCAL = "http://127.0.0.1:8000"  # the base URL of in-process clients (a loopback Host)
+LOCAL_WS = "ws://127.0.0.1:8000"  # websocket_connect needs absolute URLs for that Host
+
 
 def learnable_trajectories(
     classes: tuple[str, ...], per_class: int, seed: int = 0
@@ -60,7 +63,7 @@ def console_state(tmp_path: Path) -> Iterator[ConsoleState]:
 @pytest.fixture
 def client(console_state: ConsoleState) -> Iterator[TestClient]:
     """An in-process client of the app."""
-    with TestClient(create_app(console_state)) as c:
+    with TestClient(create_app(console_state), base_url=LOCAL) as c:
         yield c
 
 

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from smi_console.classes import CLASS_SLUGS
 from smi_console.server import ConsoleState
 from smi_console.skin.frame import FRAME_WIDTH, TRAJECTORY_STEPS
-from tests.server.conftest import tiny_model
+from tests.server.conftest import LOCAL, LOCAL_WS, tiny_model
 
 
 def _wait_frames(state: ConsoleState, n: int = TRAJECTORY_STEPS, timeout: float = 10.0) -> None:
@@ -273,7 +273,7 @@ def test_suggestions_rank_classes_by_confusion_and_scarcity(
 
 
 def test_stream_sends_at_least_20_messages_a_second(client: TestClient) -> None:
-    with client.websocket_connect("/api/stream") as ws:
+    with client.websocket_connect(LOCAL_WS + "/api/stream") as ws:
         first = ws.receive_json()
         t0 = time.monotonic()
         n = 0
@@ -286,7 +286,10 @@ def test_stream_sends_at_least_20_messages_a_second(client: TestClient) -> None:
 
 
 def test_two_tabs_see_the_same_state_and_each_others_actions(client: TestClient) -> None:
-    with client.websocket_connect("/api/stream") as a, client.websocket_connect("/api/stream") as b:
+    with (
+        client.websocket_connect(LOCAL_WS + "/api/stream") as a,
+        client.websocket_connect(LOCAL_WS + "/api/stream") as b,
+    ):
         a.receive_json()
         b.receive_json()
         client.post("/api/estop")
@@ -320,7 +323,7 @@ def test_activation_loads_the_model_before_the_loop_sees_it(tmp_path) -> None:
     reg = ModelRegistry(tmp_path / "models")
     reg.add(tiny_model(tmp_path / "m"), copy=True)
     state = ConsoleState(ServerConfig(port=0, viser=False), loop, registry=reg)
-    with TestClient(create_app(state)) as c:
+    with TestClient(create_app(state), base_url=LOCAL) as c:
         assert c.post("/api/models/v0001/activate").status_code == 200
     (cmd,) = [s for s in loop.seen if isinstance(s, live.SwapModel)]
     assert isinstance(cmd.classifier, StreamingClassifier) and cmd.name == "v0001"

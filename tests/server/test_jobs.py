@@ -16,7 +16,7 @@ from smi_console.server import (
     TrainingJobs,
     create_app,
 )
-from tests.server.conftest import fill_store
+from tests.server.conftest import LOCAL, fill_store
 
 CLASSES = ("push", "pull", "no-touch")
 
@@ -36,7 +36,7 @@ def training(tmp_path: Path):
     state.jobs = TrainingJobs(
         registry, priority="nice", on_change=lambda: setattr(state.revs, "job", state.revs.job + 1)
     )
-    yield state, TestClient(create_app(state))
+    yield state, TestClient(create_app(state), base_url=LOCAL)
     state.jobs.close()
     loop.stop()
     state.dataset.close()
