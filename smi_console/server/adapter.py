@@ -68,7 +68,7 @@ class TeleopLoopAdapter:
     def __init__(self, loop: Any) -> None:
         self.loop = loop
         self._lock = threading.Lock()
-        self._cache: tuple[int, View] | None = None
+        self._cache: tuple[Any, View] | None = None
 
     @property
     def model(self) -> Any:
@@ -95,10 +95,10 @@ class TeleopLoopAdapter:
         """The latest snapshot as a view (built once per tick)."""
         snap = self.loop.snapshot()
         with self._lock:
-            if self._cache is not None and self._cache[0] == snap.seq:
+            if self._cache is not None and self._cache[0] is snap:  # seq restarts on reset
                 return self._cache[1]
             view = self._convert(snap)
-            self._cache = (snap.seq, view)
+            self._cache = (snap, view)
             return view
 
     def _convert(self, s: Any) -> View:

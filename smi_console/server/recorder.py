@@ -18,6 +18,10 @@ class RecordingBusyError(SmiError, RuntimeError):
     """A recording is already running (one at a time)."""
 
 
+class RecordingInterrupted(SmiError, RuntimeError):
+    """The live loop was reset during a recording (the partial trajectory is dropped)."""
+
+
 def save_frames(
     state: ConsoleState,
     frames: np.ndarray,
@@ -59,9 +63,17 @@ def start_recording(
 
     def _run() -> None:
         deadline = time.monotonic() + steps / RATE_HZ * 4 + 5.0
+        last = start
         try:
             while True:
                 seq = state.loop.view().seq
+                if seq < last:  # the loop restarts its tick count when the scene is reset
+                    raise RecordingInterrupted(
+                        f"the scene was reset {max(0, last - start) / RATE_HZ:.1f} s into the "
+                        "recording, so nothing was saved (a trajectory must not span a "
+                        "reset); record again"
+                    )
+                last = seq
                 rec["done"] = min(steps, seq - start)
                 if seq - start >= steps:
                     break
