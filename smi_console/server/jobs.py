@@ -112,6 +112,21 @@ class TrainingJobs:
             s["history"] = list(s.get("history", []))
             return s
 
+    def summary(self) -> dict[str, Any]:
+        """What the live stream carries: state, version, epoch, the latest epoch's numbers.
+
+        No history, options or metrics (the page fetches ``/api/train`` for those when
+        the job revision changes), so its cost does not grow with the epochs run.
+        """
+        with self._lock:
+            s = self._status
+            out = {k: s.get(k) for k in ("state", "version", "epoch", "epochs")}
+            history = s.get("history") or []
+            out["last"] = dict(history[-1]) if history else None
+            if s.get("error"):
+                out["error"] = str(s["error"]).split("\n")[0]
+            return out
+
     def running(self) -> bool:
         """Whether a job is running now."""
         return self.status()["state"] == "running"

@@ -11,7 +11,7 @@ from typing import Any
 from smi_console.server.auth import resolve_token
 from smi_console.server.config import ServerConfig
 from smi_console.server.encode import view_json
-from smi_console.server.live import Inject, LiveLoop
+from smi_console.server.live import Inject, LiveLoop, View
 
 
 @dataclass
@@ -60,13 +60,20 @@ class ConsoleState:
         self.recording: dict[str, Any] | None = None
         self.started = time.time()
         self._enc_lock = threading.Lock()
-        self._enc: tuple[int, int, str] = (-1, -1, "")
+        self._enc: tuple[int, Any, str] = (-1, None, "")
 
     def encoded_stream(self) -> str:
         """The stream message for the current tick, encoded once and shared by all clients."""
         view = self.loop.view()
-        extra = self.extra_status()
-        key = hash(json.dumps(extra, sort_keys=True, default=str))
+        extra = self.extra_status(view)
+        rec = extra["recording"]
+        job = extra["job"] or {}
+        key = (
+            tuple(extra["revs"].values()),
+            None if rec is None else tuple(rec.get(k) for k in ("label", "done", "finished")),
+            (job.get("state"), job.get("epoch")),
+            tuple(extra["banners"]),
+        )
         with self._enc_lock:
             if self._enc[0] == view.seq and self._enc[1] == key:
                 return self._enc[2]
@@ -76,18 +83,22 @@ class ConsoleState:
             self._enc = (view.seq, key, text)
             return text
 
-    def extra_status(self) -> dict[str, Any]:
-        """Non-tick state: revisions, recording, job progress, banners."""
-        job = self.jobs.status() if self.jobs is not None else None
+    def extra_status(self, view: View | None = None) -> dict[str, Any]:
+        """Non-tick state: revisions, recording, the job's latest progress, banners.
+
+        The job part is a summary (state, epoch, the latest epoch's numbers): the page
+        fetches ``/api/train`` for the curves and results when ``revs.job`` changes.
+        """
+        job = self.jobs.summary() if self.jobs is not None else None
         banners = list(self.banners)
-        if self.loop.view().model is None:
+        if (view or self.loop.view()).model is None:
             banners.append(
                 "Classifier off: no model is active. Record trajectories and retrain on the "
                 "Train tab, activate a model there, or start with --model DIR."
             )
         return {
             "revs": {"store": self.revs.store, "models": self.revs.models, "job": self.revs.job},
-            "recording": self.recording,
+            "recording": None if self.recording is None else dict(self.recording),
             "job": job,
             "banners": banners,
         }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -72,6 +73,9 @@ def test_retrain_reports_epochs_registers_a_version_and_it_can_be_activated(trai
     assert (Path(models["items"][0]["path"]) / "model.json").is_file()
     assert client.post(f"/api/models/{done['version']}/activate").status_code == 200
     assert state.revs.job > 0
+    streamed = json.loads(state.encoded_stream())["job"]  # a summary, not the whole history
+    assert streamed["state"] == "done" and streamed["epoch"] == 4
+    assert streamed["last"] == done["history"][-1] and "history" not in streamed
 
 
 def test_a_cancelled_retrain_leaves_no_version(training) -> None:

@@ -6,7 +6,7 @@ import { el, fill } from "./dom.js";
 import { initTrain, onJob, onModelsRev } from "./train.js";
 
 const $ = (id) => document.getElementById(id);
-export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null, cmdCells: null };
+export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null, cmdCells: null, jobFetch: 0 };
 
 export function toast(msg, bad = false) {
   const el = $("inject-state");
@@ -117,7 +117,10 @@ function render(m) {
   $("rec-state").textContent = rec ? (rec.finished ? (rec.error ? "recording failed: " + rec.error : `recorded ${rec.label} (ids ${(rec.ids || []).join(", ")})`) : `recording ${rec.label}… ${rec.done}/${rec.steps}`) : "";
   if (m.revs.store !== ui.revs.store) onStoreRev();
   if (m.revs.models !== ui.revs.models) onModelsRev();
-  if (m.revs.job !== ui.revs.job) onJob(m.job);
+  if (m.revs.job !== ui.revs.job) {  // the stream carries a summary; curves and results come from /api/train
+    const n = ++ui.jobFetch;
+    get("/api/train").then((j) => { if (n === ui.jobFetch) onJob(j); }).catch(() => {});
+  }
   ui.revs = m.revs;
 }
 
