@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -39,7 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from smi_console.classes import parse_classes
-    from smi_console.data.generate import GenerateConfig, generate
+    from smi_console.data.generate import GenerateConfig, generate_dataset
     from smi_console.sim.operators import parse_operators
 
     config = GenerateConfig(
@@ -50,8 +49,6 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         workers=args.workers,
     )
-    t0 = time.perf_counter()
-    ids = generate(config, args.out, progress=not args.no_progress)
-    dt = time.perf_counter() - t0
-    print(f"wrote {len(ids)} trajectories to {args.out} in {dt:.1f} s ({len(ids) / dt:.2f} traj/s)")
+    summary = generate_dataset(config, args.out, progress=not args.no_progress)
+    print(f"wrote {summary} to {args.out}")
     return 0

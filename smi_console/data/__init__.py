@@ -7,7 +7,9 @@ from smi_console.data.check import CheckReport as CheckReport
 from smi_console.data.codec import CODECS as CODECS
 from smi_console.data.codec import Codec as Codec
 from smi_console.data.generate import GenerateConfig as GenerateConfig
+from smi_console.data.generate import GenerateSummary as GenerateSummary
 from smi_console.data.generate import generate as generate
+from smi_console.data.generate import generate_dataset as generate_dataset
 from smi_console.data.generate import iter_generate as iter_generate
 from smi_console.data.generate import plan_jobs as plan_jobs
 from smi_console.data.generate import run_job as run_job
