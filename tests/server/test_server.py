@@ -31,6 +31,17 @@ def _port_free(port: int) -> bool:
     return True
 
 
+def _listening(port: int) -> set[str]:
+    """Local IPv4 addresses with a socket listening on ``port`` (from /proc/net/tcp)."""
+    out = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        addr, p = local.split(":")
+        if state == "0A" and int(p, 16) == port:  # 0A: LISTEN
+            out.add(socket.inet_ntoa(bytes.fromhex(addr)[::-1]))
+    return out
+
+
 def test_real_server_serves_streams_and_stops_cleanly(tmp_path: Path) -> None:
     threads_before = {t.name for t in threading.enumerate()}
     state = ConsoleState(
@@ -101,13 +112,15 @@ def test_with_a_token_viser_is_loopback_only_and_relayed_behind_the_token(tmp_pa
 
     token = "k" * 20
     loop = IdleLoop()
-    state = ConsoleState(ServerConfig(port=0, token=token), loop)
+    state = ConsoleState(ServerConfig(host="0.0.0.0", port=0, token=token), loop)
     view = SceneView(Scene(SceneConfig(kind="robot")).model, loop)
     console = Console(state, scene_view=view)
     console.start()
     base = f"http://127.0.0.1:{console.port}"
     try:
         assert state.viser_url == "/viser/"
+        assert _listening(view.port) == {"127.0.0.1"}  # viser: loopback only
+        assert _listening(console.port) == {"0.0.0.0"}  # the console: every interface
         assert httpx.get(base + "/viser/", timeout=5).status_code == 401
         page = httpx.get(base + "/viser/", params={"token": token}, timeout=5)
         assert page.status_code == 200 and "<html" in page.text.lower()

@@ -7,6 +7,7 @@ Debian's Chromium through Playwright. A screenshot of each step goes to test-art
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import time
 from collections.abc import Callable
@@ -25,14 +26,31 @@ ARGS = [
 ]  # fmt: skip
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "console"
 
+HAVE_CHROMIUM = shutil.which("chromium") is not None or Path(CHROMIUM).exists()
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
 pytestmark = [
     pytest.mark.browser,
     pytest.mark.slow,
     pytest.mark.skipif(
-        shutil.which("chromium") is None and not Path(CHROMIUM).exists(),
+        not HAVE_CHROMIUM and not IN_CI,
         reason="Debian chromium is not installed (apt-get install chromium chromium-driver)",
     ),
 ]
+
+# Filled width (0..1) of class k's bar on a probability canvas, read from its pixels.
+BAR_FILL_JS = """([id, k]) => {
+  const c = document.getElementById(id), ctx = c.getContext("2d");
+  const rowH = c.height / 17, x0 = 118, w = c.width - 118 - 40;
+  const px = ctx.getImageData(x0, Math.floor(k * rowH + rowH / 2), w, 1).data;
+  let filled = 0;
+  for (let i = 0; i < w; i++) {
+    const [r, g, b] = [px[4 * i], px[4 * i + 1], px[4 * i + 2]];
+    if (Math.abs(r - 0x2c) + Math.abs(g - 0x33) + Math.abs(b - 0x3d) > 24) filled++;
+  }
+  return filled / w;
+}"""
+XSS = '<img src=x onerror="window.__xss=1">'
 
 
 def _until(cond: Callable[[], object], timeout: float, what: str) -> object:
@@ -114,6 +132,15 @@ class Flow:
         old = ds.get(tid)[1]["label"]
         page.select_option(row, "pull")
         _until(lambda: ds.get(tid)[1]["label"] == "pull", 5, "the relabel")
+        ds.edit(tid, add_tags=(XSS,))  # a tag with markup is shown as text, never run
+        self.state.revs.store += 1
+        cell = f"#traj-table tr[data-id='{tid}'] td.tags"
+        _until(lambda: XSS in page.inner_text(cell), 5, "the tag to show")
+        assert page.evaluate(
+            "window.__xss === undefined && !document.querySelector('#traj-table img')"
+        )
+        ds.undo()
+        self.state.revs.store += 1
         page.click(f"#traj-table tr[data-id='{tid}'] button.play")  # playback with a scrubber
         page.wait_for_selector("#playback:not(.hidden)")
         page.fill("#pb-scrub", "200")
@@ -164,9 +191,15 @@ class Flow:
                 max(float(np.linalg.norm(np.subtract(now[n], before[n]))) for n in before) > 0.002
             )
 
+        def bar(side: str) -> float:
+            return float(self.page.evaluate(BAR_FILL_JS, [f"bars-{side}", k]))
+
         self.page.click("button[data-tab='live']")
+        bar0 = max(bar("left"), bar("right"))
         self.page.click("#btn-inject")
         _until(risen, 30, "the push probability to rise")
+        _until(lambda: max(bar("left"), bar("right")) > 0.5, 10, "the drawn push bar to rise")
+        assert bar0 < 0.5, f"the push bar was already {bar0:.2f} before the injection"
         _until(moved, 30, "the robot to move")
         self.shot("06-inject")
 
@@ -180,7 +213,11 @@ class Flow:
 
 
 def test_console_flow_in_a_real_browser(console) -> None:
-    sync_api = pytest.importorskip("playwright.sync_api")
+    assert HAVE_CHROMIUM, f"CI is set but {CHROMIUM} is missing: .ci/run installs it"
+    if IN_CI:
+        from playwright import sync_api  # in CI a missing Playwright fails the test
+    else:
+        sync_api = pytest.importorskip("playwright.sync_api")
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     errors: list[str] = []
     with sync_api.sync_playwright() as p:
