@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import logging
 import math
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +15,10 @@ import numpy as np
 from smi_console.classes import CLASS_SLUGS
 from smi_console.server import live
 from smi_console.server.live import Command, View
+
+log = logging.getLogger(__name__)
+
+MAX_FAILED_TICKS = 500  # failed ticks in a row (5 s) before the loop thread gives up
 
 
 def _finite(obj: Any) -> Any:
@@ -68,7 +74,10 @@ class TeleopLoopAdapter:
     def __init__(self, loop: Any) -> None:
         self.loop = loop
         self._lock = threading.Lock()
-        self._cache: tuple[Any, View] | None = None
+        self._cache: tuple[Any, str | None, View] | None = None
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._error: str | None = None
 
     @property
     def model(self) -> Any:
@@ -76,12 +85,62 @@ class TeleopLoopAdapter:
         return self.loop.scene.model
 
     def start(self) -> None:
-        """Start the loop's real-time thread."""
-        self.loop.start()
+        """Tick the loop in real time on a thread of its own (``smi-teleop``)."""
+        if self._thread is not None:
+            return
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="smi-teleop", daemon=True)
+        self._thread.start()
 
     def stop(self) -> None:
-        """Stop the loop's thread."""
-        self.loop.stop()
+        """Stop the thread and wait for it."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+
+    @property
+    def error(self) -> str | None:
+        """The last unexpected error of a tick (``None`` while ticks succeed)."""
+        return self._error
+
+    def _run(self) -> None:
+        """Tick every 10 ms; an unexpected error is logged, latches the e-stop and is shown.
+
+        The loop keeps ticking (a transient failure must not freeze the console); after
+        ``MAX_FAILED_TICKS`` failures in a row it stops and says so.
+        """
+        period = 0.01
+        next_wall = time.perf_counter()
+        failed = 0
+        while not self._stop.is_set():
+            try:
+                self.loop.tick()
+                failed = 0
+            except Exception as exc:
+                failed += 1
+                msg = f"{type(exc).__name__}: {exc}"
+                if msg != self._error:
+                    log.exception("the live loop's tick failed")
+                self._error = msg
+                if failed == 1:
+                    self.loop.submit(self._estop(f"live loop error: {msg}"))
+                if failed >= MAX_FAILED_TICKS:
+                    self._error = f"the live loop stopped after {failed} failed ticks: {msg}"
+                    log.error(self._error)
+                    return
+            next_wall += period
+            delay = next_wall - time.perf_counter()
+            if delay > 0:
+                self._stop.wait(delay)
+            else:
+                next_wall = time.perf_counter()
+
+    @staticmethod
+    def _estop(reason: str) -> Any:
+        from smi_console.control.commands import EStop
+
+        return EStop(reason=reason)
 
     def submit(self, command: Command) -> None:
         """Queue the matching control intent."""
@@ -95,10 +154,11 @@ class TeleopLoopAdapter:
         """The latest snapshot as a view (built once per tick)."""
         snap = self.loop.snapshot()
         with self._lock:
-            if self._cache is not None and self._cache[0] is snap:  # seq restarts on reset
-                return self._cache[1]
+            c = self._cache  # by identity (seq restarts on a reset) and the loop's error
+            if c is not None and c[0] is snap and c[1] == self._error:
+                return c[2]
             view = self._convert(snap)
-            self._cache = (snap, view)
+            self._cache = (snap, self._error, view)
             return view
 
     def _convert(self, s: Any) -> View:
@@ -126,6 +186,8 @@ class TeleopLoopAdapter:
         }
         if s.last_error:
             safety["last_error"] = s.last_error
+        if self._error:
+            safety["loop_error"] = self._error
         latency = {k: float(v) for k, v in s.timings_ms.items()}
         for side, v in s.latency_ms.items():
             if v is not None:

@@ -120,8 +120,9 @@ def create_app(state: ConsoleState) -> FastAPI:
         return Response(status_code=204)
 
     @app.get("/", include_in_schema=False)
-    def index() -> RedirectResponse:
-        return RedirectResponse("/web/index.html")
+    def index(request: Request) -> RedirectResponse:
+        query = request.url.query  # keeps ?token= for the page's API calls and websockets
+        return RedirectResponse("/web/index.html" + (f"?{query}" if query else ""))
 
     app.mount("/web", StaticFiles(directory=web_dir(), html=True), name="web")
     return app

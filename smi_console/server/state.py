@@ -91,6 +91,9 @@ class ConsoleState:
         """
         job = self.jobs.summary() if self.jobs is not None else None
         banners = list(self.banners)
+        loop_error = getattr(self.loop, "error", None)
+        if loop_error:
+            banners.append(f"Live loop error (e-stop latched): {loop_error}")
         if (view or self.loop.view()).model is None:
             banners.append(
                 "Classifier off: no model is active. Record trajectories and retrain on the "

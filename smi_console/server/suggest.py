@@ -16,8 +16,10 @@ def suggestions(
     """Up to ``top`` classes ranked by need, each with the reason.
 
     A class scores ``(1 - per-class ACC)`` plus a bonus when it is under-represented
-    (fewer than half the median count). The reason names the class it is most confused
-    with, read from the confusion matrix (rows = true, columns = predicted).
+    (fewer than half the median count). A class without a validation ACC (``None`` or
+    NaN: it had no validation samples) gets no accuracy term; its reason says so. The
+    reason names the class it is most confused with, read from the confusion matrix
+    (rows = true, columns = predicted).
 
     Args:
         metrics: ``per_class`` (17 accuracies) and ``confusion`` (17×17), either optional.
@@ -31,10 +33,12 @@ def suggestions(
         if isinstance(pc, Mapping):
             pc = [pc.get(c, 1.0) for c in CLASS_SLUGS]
         if pc is not None and len(pc) == n:
-            acc = np.asarray(pc, dtype=float)
+            acc = np.array([np.nan if v is None else v for v in pc], dtype=float)
         cm = metrics.get("confusion")
         if cm is not None and np.shape(cm) == (n, n):
-            conf = np.asarray(cm, dtype=float)
+            conf = np.nan_to_num(np.array(cm, dtype=float), nan=0.0)
+    unknown = ~np.isfinite(acc)  # no validation samples of the class (null or NaN)
+    acc = np.where(unknown, 1.0, acc)  # not ranked by accuracy, said so in the reason
     cnt = np.array([float(counts.get(c, 0)) for c in CLASS_SLUGS])
     med = float(np.median(cnt)) if cnt.any() else 0.0
     scarce = cnt < 0.5 * med if med > 0 else cnt == 0
@@ -52,6 +56,8 @@ def suggestions(
                 j = int(row.argmax())
                 if row[j] > 0:
                     reasons.append(f"confused with {CLASS_SLUGS[j]}")
+        if unknown[i]:
+            reasons.append("no validation ACC (no validation samples)")
         if scarce[i]:
             reasons.append(f"only {int(cnt[i])} trajectories")
         out.append(

@@ -329,3 +329,32 @@ def test_activation_loads_the_model_before_the_loop_sees_it(tmp_path) -> None:
     assert isinstance(cmd.classifier, StreamingClassifier) and cmd.name == "v0001"
     intent = _intent(cmd)  # what the control loop receives: nothing left to load
     assert intent.classifier is cmd.classifier and intent.name == "v0001"
+
+
+def test_out_of_range_trajectory_ids_are_422_not_500(client: TestClient) -> None:
+    for tid in (0, -1, 2**63, 10**30):
+        for method in ("GET", "PATCH", "DELETE"):
+            r = client.request(method, f"/api/trajectories/{tid}", json={"label": "push"})
+            assert r.status_code == 422, (method, tid, r.text)
+    assert client.get(f"/api/trajectories/{2**63 - 1}").status_code == 404
+
+
+def test_suggestions_skip_classes_without_a_validation_acc(client: TestClient) -> None:
+    from smi_console.server.suggest import suggestions
+
+    per_class: list = [1.0] * 17
+    per_class[2], per_class[4], per_class[6] = None, float("nan"), 0.4
+    counts = {c: 10 for c in CLASS_SLUGS}
+    counts[CLASS_SLUGS[4]] = 0
+    top = suggestions({"per_class": per_class}, counts)
+    assert [t["class"] for t in top] == [CLASS_SLUGS[6], CLASS_SLUGS[4]]
+    assert all(np.isfinite(t["score"]) for t in top)
+    assert "no validation ACC" in top[1]["why"] and "only 0" in top[1]["why"]
+    r = client.get("/api/suggestions")
+    assert r.status_code == 200
+
+
+def test_the_root_redirect_keeps_the_token(client: TestClient) -> None:
+    r = client.get("/?token=abc", follow_redirects=False)
+    assert r.status_code in (302, 307) and r.headers["location"] == "/web/index.html?token=abc"
+    assert client.get("/", follow_redirects=False).headers["location"] == "/web/index.html"

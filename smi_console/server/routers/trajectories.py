@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import base64
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from fastapi import APIRouter, Depends, Query
+from fastapi import APIRouter, Depends, Path, Query
 from pydantic import BaseModel, Field
 
 from smi_console.classes import CLASS_SLUGS
@@ -15,6 +15,8 @@ from smi_console.server.state import ConsoleState
 from smi_console.server.suggest import suggestions
 
 router = APIRouter(prefix="/api", tags=["trajectories"])
+
+TrajectoryId = Annotated[int, Path(ge=1, le=2**63 - 1, description="trajectory id (SQLite rowid)")]
 
 
 class PatchRequest(BaseModel):
@@ -49,7 +51,9 @@ def list_trajectories(
 
 
 @router.get("/trajectories/{trajectory_id}", summary="One trajectory with its frames")
-def get_trajectory(trajectory_id: int, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+def get_trajectory(
+    trajectory_id: TrajectoryId, state: ConsoleState = Depends(get_state)
+) -> dict[str, Any]:
     """The record plus ``frames``: base64 of ``(T, 301)`` uint8 (value × 255)."""
     need(state.dataset, "the trajectory store")
     signals, rec = state.dataset.get(trajectory_id)
@@ -64,7 +68,7 @@ def get_trajectory(trajectory_id: int, state: ConsoleState = Depends(get_state))
 
 @router.patch("/trajectories/{trajectory_id}", summary="Relabel and/or tag a trajectory")
 def patch_trajectory(
-    trajectory_id: int, req: PatchRequest, state: ConsoleState = Depends(get_state)
+    trajectory_id: TrajectoryId, req: PatchRequest, state: ConsoleState = Depends(get_state)
 ) -> dict[str, Any]:
     need(state.dataset, "the trajectory store")
     if req.label is not None:
@@ -82,7 +86,7 @@ def patch_trajectory(
 
 @router.delete("/trajectories/{trajectory_id}", summary="Soft-delete a trajectory (undoable)")
 def delete_trajectory(
-    trajectory_id: int, state: ConsoleState = Depends(get_state)
+    trajectory_id: TrajectoryId, state: ConsoleState = Depends(get_state)
 ) -> dict[str, Any]:
     need(state.dataset, "the trajectory store")
     with state.lock:
