@@ -1,5 +1,6 @@
 """``smi-console bench console``: server CPU of the visual updates and the loop's real-time
-factor, without clients, with one and with three clients, and while a retrain runs.
+factor, without clients, with one and with three clients, and while a retrain runs; the
+simulated hand holds a twist on both patches throughout, so every heatmap frame changes.
 
 Clients are real headless Chromium pages of the console (``--clients browser``, the
 default when Debian's chromium is installed) or protocol-level clients that receive the
@@ -175,6 +176,46 @@ def _start_retrain(console: Any, tmp: Path) -> None:
     )
 
 
+HEAT_TARGET_PCT = 5.0  # heatmaps: at most this % of a core at 30 Hz
+RTF_TARGET = 0.95  # the loop's real-time factor while a retrain runs
+HELD_MOTION = "grab-clock"  # a twist repeated on both patches: every cell keeps changing
+
+
+def _hold_injection(console: Any) -> None:
+    """Keep the simulated hand moving on both patches, so the heatmaps change every frame."""
+    from smi_console.server import live
+
+    console.state.loop.submit(
+        live.Inject(sides=("left", "right"), motion=HELD_MOTION, duration_s=3.75, hold=True)
+    )
+
+
+def _verdicts(result: dict[str, Any]) -> dict[str, str]:
+    out = {}
+    for phase, r in result.items():
+        if not isinstance(r, dict) or "heatmaps CPU % of a core" not in r:
+            continue
+        heat = r["heatmaps CPU % of a core"]
+        ok = heat <= HEAT_TARGET_PCT
+        out[f"{phase}: heatmaps <= {HEAT_TARGET_PCT:g} %"] = (
+            f"{'pass' if ok else 'FAIL'} ({heat:.2f} %, {r['heatmap updates /s']:.1f} updates/s over both patches)"
+        )
+        if "retrain epochs in the window" in r:
+            rtf = r["loop real-time factor"]
+            epochs = r["retrain epochs in the window"]
+            if epochs > 0:
+                verdict = "pass" if rtf >= RTF_TARGET else "FAIL"
+                out[f"{phase}: RTF >= {RTF_TARGET:g} while retraining"] = (
+                    f"{verdict} ({rtf:.3f}, {epochs} epochs in the window)"
+                )
+            else:
+                out[f"{phase}: RTF >= {RTF_TARGET:g} while retraining"] = (
+                    f"not measured: no epoch completed in the window (RTF {rtf:.3f} with the "
+                    "training process started, not shown to be training)"
+                )
+    return out
+
+
 def run(args: argparse.Namespace) -> dict:
     from smi_console.server.bootstrap import ServeOptions, build_console
     from smi_console.server.config import ServerConfig
@@ -187,8 +228,13 @@ def run(args: argparse.Namespace) -> dict:
     cfg = ServerConfig(port=0, viser_port=0, data_dir=tmp / "data", models_dir=tmp / "models")
     console = build_console(ServeOptions(config=cfg))
     console.start()
-    result: dict[str, Any] = {"clients": kind, "seconds per phase": seconds}
+    result: dict[str, Any] = {
+        "clients": kind,
+        "seconds per phase": seconds,
+        "held injection": f"{HELD_MOTION} on both patches",
+    }
     try:
+        _hold_injection(console)
         time.sleep(1.0)
         result["no clients"] = _measure(console, seconds)
         for n in (1, 3):
@@ -209,11 +255,20 @@ def run(args: argparse.Namespace) -> dict:
                 st = console.state.jobs.status()
                 r["retrain state"] = st["state"]
                 r["retrain epochs in the window"] = st["epoch"] - e0
-                result["1 client + retrain"] = r
+                name = (
+                    "1 client + retrain"
+                    if r["retrain epochs in the window"] > 0
+                    else ("1 client, retrain started (no epoch in the window)")
+                )
+                result[name] = r
             finally:
                 clients.close()
     finally:
         console.stop()
         shutil.rmtree(tmp, ignore_errors=True)
-    result["targets"] = "heatmaps <= 5 % of a core at 30 Hz; RTF >= 0.95 while a retrain runs"
+    result["targets"] = (
+        f"heatmaps <= {HEAT_TARGET_PCT:g} % of a core at 30 Hz; "
+        f"RTF >= {RTF_TARGET:g} while a retrain runs"
+    )
+    result["verdicts"] = _verdicts(result)
     return result
