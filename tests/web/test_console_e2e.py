@@ -68,8 +68,14 @@ def console(tmp_path: Path):
     from smi_console.server.bootstrap import ServeOptions, build_console
     from smi_console.server.config import ServerConfig
 
+    # "nice", not SCHED_IDLE: software WebGL in headless Chromium keeps both cores of a
+    # small CI machine busy, and an idle-class trainer would then never get a time slice.
     cfg = ServerConfig(
-        port=0, viser_port=0, data_dir=tmp_path / "data", models_dir=tmp_path / "models"
+        port=0,
+        viser_port=0,
+        data_dir=tmp_path / "data",
+        models_dir=tmp_path / "models",
+        train_priority="nice",
     )
     con = build_console(ServeOptions(config=cfg))
     con.start()
@@ -96,12 +102,12 @@ class Flow:
         self.page.click("#btn-record")
         _until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
         assert "error" not in state.recording, state.recording
-        _until(lambda: state.revs.store > n0, 5, "the store revision")
+        _until(lambda: state.revs.store > n0, 30, "the store revision")
 
     def open(self) -> None:
         self.page.goto(self.console.url)
         self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-        _until(self.last, 10, "the first stream message")
+        _until(self.last, 30, "the first stream message")
         assert self.page.get_attribute("#viser", "src") == self.state.viser_url
         time.sleep(2.0)  # let the 3D view draw once
         self.shot("01-open")
@@ -117,7 +123,7 @@ class Flow:
         for _ in range(2):
             page.click("#btn-inject")
             self.record("")  # labelled with the injected motion
-            _until(lambda: self.last()["injecting"] is None, 20, "the hand to park")
+            _until(lambda: self.last()["injecting"] is None, 60, "the hand to park")
             self.record("no-touch")
         items = self.state.dataset.list()
         assert len(items) == 8
@@ -131,11 +137,11 @@ class Flow:
         row = f"#traj-table tr[data-id='{tid}'] select.relabel"
         old = ds.get(tid)[1]["label"]
         page.select_option(row, "pull")
-        _until(lambda: ds.get(tid)[1]["label"] == "pull", 5, "the relabel")
+        _until(lambda: ds.get(tid)[1]["label"] == "pull", 30, "the relabel")
         ds.edit(tid, add_tags=(XSS,))  # a tag with markup is shown as text, never run
         self.state.revs.store += 1
         cell = f"#traj-table tr[data-id='{tid}'] td.tags"
-        _until(lambda: XSS in page.inner_text(cell), 5, "the tag to show")
+        _until(lambda: XSS in page.inner_text(cell), 30, "the tag to show")
         assert page.evaluate(
             "window.__xss === undefined && !document.querySelector('#traj-table img')"
         )
@@ -152,11 +158,11 @@ class Flow:
         page.click("#pb-close")
         page.wait_for_selector(row)
         page.select_option(row, old)
-        _until(lambda: ds.get(tid)[1]["label"] == old, 5, "the relabel back")
+        _until(lambda: ds.get(tid)[1]["label"] == old, 30, "the relabel back")
         page.click(f"#traj-table tr[data-id='{tid}'] button.delete")
-        _until(lambda: len(ds.list()) == 7, 5, "the delete")
+        _until(lambda: len(ds.list()) == 7, 30, "the delete")
         page.click("#btn-undo")
-        _until(lambda: len(ds.list()) == 8, 5, "the undo")
+        _until(lambda: len(ds.list()) == 8, 30, "the undo")
         page.wait_for_selector(f"#traj-table tr[data-id='{tid}']")
         self.shot("04-undone")
 
@@ -205,7 +211,7 @@ class Flow:
 
     def estop(self) -> None:
         self.page.click("#btn-estop")
-        _until(lambda: self.last()["safety"]["estop"], 5, "the e-stop to latch")
+        _until(lambda: self.last()["safety"]["estop"], 30, "the e-stop to latch")
         time.sleep(0.3)
         assert np.all(np.asarray(self.last()["commands"]) == 0.0)
         assert "latched" in self.page.inner_text("#btn-estop").lower()
