@@ -1,7 +1,7 @@
 """Intents the live loop accepts through its command queue (thread-safe, never blocking).
 
-The names and fields match what the console sends (``smi_console.server.live``), so an
-adapter only forwards them. Every intent is a small frozen dataclass; the loop applies the
+The console sends these very classes (``smi_console.server.live`` re-exports them), so
+its adapter forwards them unchanged. Every intent is a small frozen dataclass; the loop applies the
 queued ones at the start of its next 100 Hz tick, in order.
 """
 

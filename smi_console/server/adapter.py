@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
-from smi_console.server import live
 from smi_console.server.live import Command, View
 
 log = logging.getLogger(__name__)
@@ -30,34 +29,6 @@ def _finite(obj: Any) -> Any:
     if isinstance(obj, list | tuple):
         return [_finite(v) for v in obj]
     return obj
-
-
-def _intent(cmd: Command) -> Any:
-    from smi_console.control import commands as c
-
-    if isinstance(cmd, live.Inject):
-        return c.Inject(
-            sides=tuple(cmd.sides),
-            motion=cmd.motion,
-            force=cmd.force,
-            duration_s=cmd.duration_s,
-            operator=cmd.operator,
-            hold=cmd.hold,
-        )
-    if isinstance(cmd, live.Poke):
-        return c.Poke(side=cmd.side, cell=cmd.cell)
-    if isinstance(cmd, live.Teleop):
-        return c.Teleop(enabled=cmd.enabled)
-    if isinstance(cmd, live.SwapModel):
-        name = cmd.name or (None if cmd.model_dir is None else Path(cmd.model_dir).name)
-        return c.SwapModel(model_dir=cmd.model_dir, classifier=cmd.classifier, name=name)
-    simple = {
-        live.StopInject: c.StopInject,
-        live.EStop: c.EStop,
-        live.Release: c.Release,
-        live.ResetScene: c.ResetScene,
-    }
-    return simple[type(cmd)]()
 
 
 class TeleopLoopAdapter:
@@ -144,7 +115,7 @@ class TeleopLoopAdapter:
 
     def submit(self, command: Command) -> None:
         """Queue the matching control intent."""
-        self.loop.submit(_intent(command))
+        self.loop.submit(command)  # the console speaks the loop's own intents
 
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames."""

@@ -13,72 +13,22 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
-from smi_console.skin.frame import Side
+from smi_console.control import commands
 
 InjectSides = Literal["left", "right", "both"]
 
 
-@dataclass(frozen=True)
-class Inject:
-    """Play one of the 17 motions with the simulated operator hand."""
-
-    sides: tuple[Side, ...]  # patches touched
-    motion: str  # class slug
-    force: float = 1.0  # force level, 1 = the operator's nominal force
-    duration_s: float = 3.75  # motion length
-    operator: str = "default"  # operator profile
-    hold: bool = False  # repeat until a StopInject arrives
-
-
-@dataclass(frozen=True)
-class StopInject:
-    """Release the hand (ends a held injection)."""
-
-
-@dataclass(frozen=True)
-class Poke:
-    """Press one cell briefly (a click on the heatmap)."""
-
-    side: Side  # patch
-    cell: int  # cell index in the canonical order, 0..42
-
-
-@dataclass(frozen=True)
-class EStop:
-    """Latch the emergency stop: commands go to zero until released."""
-
-
-@dataclass(frozen=True)
-class Release:
-    """Release a latched emergency stop."""
-
-
-@dataclass(frozen=True)
-class Teleop:
-    """Enable or disable teleoperation (commands reach the robot only when enabled)."""
-
-    enabled: bool  # new state
-
-
-@dataclass(frozen=True)
-class ResetScene:
-    """Put the robot back to its home keyframe."""
-
-
-@dataclass(frozen=True)
-class SwapModel:
-    """Swap in a classifier (``model_dir`` ``None``: classification off).
-
-    The console loads the checkpoint in the request's worker thread and passes it as
-    ``classifier``, so the loop's tick only swaps a reference.
-    """
-
-    model_dir: str | None  # folder with the checkpoint
-    classifier: Any = None  # the loaded streaming classifier (None: the loop loads it)
-    name: str | None = None  # shown in views (default: the folder name)
-
-
-Command = Inject | StopInject | Poke | EStop | Release | Teleop | ResetScene | SwapModel
+# The console sends the live loop's own intents (one vocabulary, defined by the control
+# package); any loop that accepts them (the control loop, the idle stand-in) fits.
+Inject = commands.Inject
+StopInject = commands.StopInject
+Poke = commands.Poke
+EStop = commands.EStop
+Release = commands.Release
+Teleop = commands.Teleop
+ResetScene = commands.ResetScene
+SwapModel = commands.SwapModel
+Command = commands.Intent
 
 
 @dataclass(frozen=True)

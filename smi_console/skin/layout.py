@@ -20,6 +20,7 @@ the same frame on both patches.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -72,8 +73,12 @@ class PatchLayout:
         return float(span[0] + 2 * CELL_RADIUS_M), float(span[1] + 2 * CELL_RADIUS_M)
 
 
+@lru_cache(maxsize=2)
 def patch_layout(side: Side) -> PatchLayout:
-    """The layout of the ``left`` or ``right`` patch (cell ``i`` mirrors cell ``i``)."""
+    """The layout of the ``left`` or ``right`` patch (cell ``i`` mirrors cell ``i``).
+
+    Built once per side and shared: the arrays are read-only.
+    """
     side_index(side)  # validates
     sx = -1.0 if side == "left" else 1.0
     centres = _canonical_centres() * np.array([sx, 1.0, 1.0])

@@ -307,8 +307,8 @@ def test_two_tabs_see_the_same_state_and_each_others_actions(client: TestClient)
 
 def test_activation_loads_the_model_before_the_loop_sees_it(tmp_path) -> None:
     from smi_console.classifier.stream import StreamingClassifier
+    from smi_console.control import commands
     from smi_console.server import IdleLoop, ModelRegistry, ServerConfig, create_app, live
-    from smi_console.server.adapter import _intent
 
     class SeenLoop(IdleLoop):
         def __init__(self) -> None:
@@ -327,7 +327,8 @@ def test_activation_loads_the_model_before_the_loop_sees_it(tmp_path) -> None:
         assert c.post("/api/models/v0001/activate").status_code == 200
     (cmd,) = [s for s in loop.seen if isinstance(s, live.SwapModel)]
     assert isinstance(cmd.classifier, StreamingClassifier) and cmd.name == "v0001"
-    intent = _intent(cmd)  # what the control loop receives: nothing left to load
+    intent = cmd  # the control loop receives this very intent: nothing left to load
+    assert isinstance(intent, commands.SwapModel)
     assert intent.classifier is cmd.classifier and intent.name == "v0001"
 
 
