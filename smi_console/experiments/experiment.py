@@ -42,8 +42,8 @@ class ExperimentOutcome:
 def ensure_dataset(spec: DatasetSpec, path: Path, *, workers: int, progress: bool = True) -> Path:
     """Generate ``spec`` into ``path`` unless a complete store is already there.
 
-    Generation commits in atomic batches, so an interrupted one is simply continued:
-    the store is kept and only the missing trajectories are generated again.
+    An incomplete store (an interrupted generation) is removed and generated again whole:
+    the generator is deterministic, so the result is the same as an uninterrupted run.
     """
     from smi_console.data.generate import GenerateConfig, generate
     from smi_console.data.store import Store
@@ -62,7 +62,7 @@ def ensure_dataset(spec: DatasetSpec, path: Path, *, workers: int, progress: boo
             return path
         import shutil
 
-        shutil.rmtree(path)  # deterministic generator: redo the partial dataset whole
+        shutil.rmtree(path)
     generate(config, path, progress=progress)
     return path
 
