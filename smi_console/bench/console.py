@@ -5,7 +5,7 @@ simulated hand holds a twist on both patches throughout, so every heatmap frame 
 Clients are real headless Chromium pages of the console (``--clients browser``, the
 default when Debian's chromium is installed) or protocol-level clients that receive the
 same websocket traffic without rendering (``--clients ws``: one connection to
-``/api/stream`` and one to viser each). CPU is read per thread from ``/proc`` (Linux), so
+``/api/stream`` and one to ``/viser/ws`` each). CPU is read per thread from ``/proc`` (Linux), so
 the browser's own rendering is not counted; ``heatmaps`` is the publisher thread's CPU in
 the heatmap update (colour mapping and message queueing) and ``viser server`` the thread
 that encodes and sends viser's messages.
@@ -86,7 +86,7 @@ class _WsClients:
         self._conns = []
         self.received = 0
         http = f"ws://127.0.0.1:{console.port}/api/stream"
-        vis = f"ws://127.0.0.1:{console.scene_view.port}"
+        vis = f"ws://127.0.0.1:{console.port}/viser/ws"  # through the relay, as pages do
         for _ in range(n):
             self._conns.append(connect(http))
             self._conns.append(connect(vis, subprotocols=[f"viser-v{viser.__version__}"]))
@@ -137,6 +137,8 @@ class _BrowserClients:
 def _measure(console: Any, seconds: float) -> dict[str, float]:
     loop = console.state.loop
     view = console.scene_view
+    inner = getattr(loop, "loop", loop)  # the control loop behind the server's adapter
+    lost0 = getattr(inner, "lost_s", 0.0)
     s0, w0, c0 = loop.view().t, time.perf_counter(), _thread_cpu()
     h0, p0 = view.cpu_s["heat"], view.cpu_s["pose"]
     n0 = dict(view.updates)
@@ -144,6 +146,7 @@ def _measure(console: Any, seconds: float) -> dict[str, float]:
     s1, w1, c1 = loop.view().t, time.perf_counter(), _thread_cpu()
     wall = w1 - w0
     out = {"loop real-time factor": (s1 - s0) / wall}
+    out["loop lag dropped (s)"] = getattr(inner, "lost_s", 0.0) - lost0
     for name, ids in _groups().items():
         cpu = sum(c1.get(i, 0.0) - c0.get(i, 0.0) for i in ids)
         out[f"{name} CPU % of a core"] = 100.0 * cpu / wall
@@ -236,6 +239,8 @@ def run(args: argparse.Namespace) -> dict:
     try:
         _hold_injection(console)
         time.sleep(1.0)
+        inner = getattr(console.state.loop, "loop", console.state.loop)
+        result["loop thread niceness"] = getattr(inner, "priority", None)
         result["no clients"] = _measure(console, seconds)
         for n in (1, 3):
             clients = (_BrowserClients if kind == "browser" else _WsClients)(console, n)

@@ -16,7 +16,18 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--host", default="127.0.0.1", help="bind address (non-loopback needs a token)")
     p.add_argument("--port", type=int, default=8000, help="HTTP port (0: a free one)")
-    p.add_argument("--viser-port", type=int, default=8080, help="3D view port (0: a free one)")
+    p.add_argument(
+        "--viser-port",
+        type=int,
+        default=0,
+        help="viser's own loopback port (default 0: a free one); the page reaches it via /viser/",
+    )
+    p.add_argument(
+        "--view-fps",
+        type=int,
+        default=30,
+        help="frame-rate cap of the 3D view in the browser (0: uncapped; default 30)",
+    )
     p.add_argument(
         "--data", type=Path, default=None, help="dataset folder (default ~/.smi-console/data)"
     )
@@ -50,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         models_dir=args.models,
         viser=not args.no_viser,
         train_priority=args.train_priority,
+        view_fps=args.view_fps,
     )
     console = build_console(
         ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)

@@ -23,13 +23,14 @@ import queue
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS, NO_TOUCH
-from smi_console.errors import SmiError
+from smi_console.errors import ConfigError, SmiError
 from smi_console.skin.frame import SIDES
 
 from .actuation import RobotActuators
@@ -52,7 +53,7 @@ from .mapping import N_COMMANDS, Mapper, MappingConfig
 from .safety import SafetyConfig, SafetyMonitor
 from .snapshot import Snapshot, compose, frozen
 from .source import Classifier, FrameSource
-from .timing import Clock, StageTimer
+from .timing import Clock, Pacer, StageTimer, raise_thread_priority
 
 FRAME_S = 0.01
 
@@ -68,6 +69,10 @@ class LoopConfig:
         ik_every: run the IK every this many 100 Hz ticks.
         teleop: teleoperation enabled at start.
         onset_force_n: contact onset for the latency measure: total force crossing this (N).
+        max_lag_s: in real time, a loop this far behind wall time drops the lag (counted
+            in ``lost_s``) instead of catching up by ticking without waiting.
+        priority: niceness the real-time thread asks for (-20..19; below 0 needs
+            ``CAP_SYS_NICE`` or root, and without it the thread keeps the process's own).
         history: skin frames kept for :meth:`TeleopLoop.history`.
         timing_clock: stage timings in ``wall`` time (latency) or thread ``cpu`` time (cost).
     """
@@ -78,8 +83,18 @@ class LoopConfig:
     ik_every: int = 1
     teleop: bool = True
     onset_force_n: float = 0.5
+    max_lag_s: float = 0.1
+    priority: int = -10
     history: int = 1500
     timing_clock: Clock = "wall"
+
+    def __post_init__(self) -> None:
+        if self.ik_every < 1:
+            raise ConfigError(f"ik_every must be >= 1 tick, got {self.ik_every}")
+        if not self.max_lag_s > 0:
+            raise ConfigError(f"max_lag_s must be > 0 s, got {self.max_lag_s}")
+        if not -20 <= self.priority <= 19:
+            raise ConfigError(f"priority (niceness) must lie in [-20, 19], got {self.priority}")
 
 
 class TeleopLoop:
@@ -114,6 +129,8 @@ class TeleopLoop:
         self._stop = threading.Event()
         self.teleop = cfg.teleop
         self.last_error = ""
+        self.pacer = Pacer(FRAME_S, cfg.max_lag_s)
+        self.priority: int | None = None  # the real-time thread's niceness, once started
         self.latency = LatencyMeter(cfg.onset_force_n)
         self.latencies = self.latency.samples  # side -> contact-to-command latencies (ms)
         self._set_classifier(classifier, model_name)
@@ -138,17 +155,32 @@ class TeleopLoop:
     def run(self, duration_s: float, realtime: bool = False) -> Snapshot:
         """Tick for ``duration_s`` simulated seconds (as fast as possible unless ``realtime``)."""
         n = int(round(duration_s / FRAME_S))
-        next_wall = time.perf_counter()
+        self.pacer.restart()
         for _ in range(n):
             self.tick()
             if realtime:
-                next_wall += FRAME_S
-                delay = next_wall - time.perf_counter()
-                if delay > 0:
-                    time.sleep(delay)
-                else:
-                    next_wall = time.perf_counter()
+                self.pacer.wait()
         return self._snapshot
+
+    def run_realtime(self, stop: threading.Event, tick: Callable[[], object] | None = None) -> None:
+        """Tick in real time on the calling thread until ``stop`` is set.
+
+        The thread first asks for ``LoopConfig.priority`` (see
+        :func:`~.timing.raise_thread_priority`); :attr:`pacer` keeps simulated time locked
+        to wall time (late ticks are caught up, stalls beyond ``max_lag_s`` dropped and
+        counted). ``tick`` replaces :meth:`tick` (the server wraps it to report errors).
+        """
+        self.priority = raise_thread_priority(self.config.priority)
+        step = tick or self.tick
+        self.pacer.restart()
+        while not stop.is_set():
+            step()
+            self.pacer.wait(stop.wait)
+
+    @property
+    def lost_s(self) -> float:
+        """Real-time lag dropped after stalls, in seconds (see :class:`~.timing.Pacer`)."""
+        return self.pacer.lost_s
 
     def start(self) -> None:
         """Tick in real time on a thread of its own until :meth:`stop`."""
@@ -166,15 +198,7 @@ class TeleopLoop:
             self._thread = None
 
     def _run_thread(self) -> None:
-        next_wall = time.perf_counter()
-        while not self._stop.is_set():
-            self.tick()
-            next_wall += FRAME_S
-            delay = next_wall - time.perf_counter()
-            if delay > 0:
-                self._stop.wait(delay)
-            else:
-                next_wall = time.perf_counter()
+        self.run_realtime(self._stop)
 
     # -- state -------------------------------------------------------------------------
     def _set_classifier(self, classifier: Classifier | None, name: str | None) -> None:

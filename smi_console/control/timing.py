@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import time
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Literal
 
@@ -72,3 +73,63 @@ class StageTimer:
                 "p99_ms": float(np.percentile(a, 99)),
             }
         return out
+
+
+def raise_thread_priority(niceness: int) -> int:
+    """Ask the OS to run the calling thread at ``niceness`` (Linux: per thread).
+
+    A live loop beside a browser rendering in software, or beside training, gets its
+    time slices first. Lowering niceness below 0 needs ``CAP_SYS_NICE`` (or root);
+    without it the thread keeps its niceness. Returns the niceness the thread runs at.
+    """
+    if not hasattr(os, "setpriority"):
+        return 0
+    import threading
+
+    tid = threading.get_native_id()
+    try:
+        os.setpriority(os.PRIO_PROCESS, tid, int(niceness))
+    except (PermissionError, OSError):
+        pass
+    return os.getpriority(os.PRIO_PROCESS, tid)
+
+
+class Pacer:
+    """Keeps a loop's ticks locked to wall time, every ``period_s`` seconds.
+
+    A tick that ends late does not move the schedule: the next ticks run without waiting
+    until the loop has caught up, so a few milliseconds lost to another thread (the GIL,
+    a browser rendering on the same cores) cost no simulated time. Only a lag beyond
+    ``max_lag_s`` (a stall: a debugger, a suspended process) is dropped, and added to
+    :attr:`lost_s`.
+
+    Args:
+        period_s: the tick period (s).
+        max_lag_s: the largest lag caught up by ticking without waiting (s).
+    """
+
+    def __init__(self, period_s: float, max_lag_s: float = 0.1) -> None:
+        if not period_s > 0 or not max_lag_s > 0:
+            raise ValueError("period_s and max_lag_s must be > 0")
+        self.period_s = period_s
+        self.max_lag_s = max_lag_s
+        self.lost_s = 0.0
+        self.lags: deque[float] = deque(maxlen=4096)  # lag after each late tick (s)
+        self.due = time.perf_counter()
+
+    def restart(self) -> None:
+        """The next tick is due one period from now."""
+        self.due = time.perf_counter()
+
+    def wait(self, sleep: Callable[[float], object] = time.sleep) -> None:
+        """After a tick: wait (with ``sleep``) until the next one is due, or return at once
+        while catching up."""
+        self.due += self.period_s
+        lag = time.perf_counter() - self.due
+        if lag < 0:
+            sleep(-lag)
+            return
+        self.lags.append(lag)
+        if lag > self.max_lag_s:
+            self.lost_s += lag
+            self.due = time.perf_counter()

@@ -6,7 +6,6 @@ from __future__ import annotations
 import logging
 import math
 import threading
-import time
 from pathlib import Path
 from typing import Any
 
@@ -76,15 +75,16 @@ class TeleopLoopAdapter:
         return self._error
 
     def _run(self) -> None:
-        """Tick every 10 ms; an unexpected error is logged, latches the e-stop and is shown.
+        """Tick in real time (the loop's own pacing and priority); an unexpected error is
+        logged, latches the e-stop and is shown.
 
         The loop keeps ticking (a transient failure must not freeze the console); after
         ``MAX_FAILED_TICKS`` failures in a row it stops and says so.
         """
-        period = 0.01
-        next_wall = time.perf_counter()
         failed = 0
-        while not self._stop.is_set():
+
+        def tick() -> None:
+            nonlocal failed
             try:
                 self.loop.tick()
                 failed = 0
@@ -99,13 +99,9 @@ class TeleopLoopAdapter:
                 if failed >= MAX_FAILED_TICKS:
                     self._error = f"the live loop stopped after {failed} failed ticks: {msg}"
                     log.error(self._error)
-                    return
-            next_wall += period
-            delay = next_wall - time.perf_counter()
-            if delay > 0:
-                self._stop.wait(delay)
-            else:
-                next_wall = time.perf_counter()
+                    self._stop.set()
+
+        self.loop.run_realtime(self._stop, tick)
 
     @staticmethod
     def _estop(reason: str) -> Any:

@@ -16,7 +16,9 @@ class ServerConfig:
     Attributes:
         host: address FastAPI (and viser) bind; loopback needs no token.
         port: FastAPI port (0 picks a free one).
-        viser_port: viser port (0 picks a free one; viser may shift a busy port).
+        viser_port: viser's own port, on loopback only (0 picks a free one; viser may
+            shift a busy port); browsers reach viser through the console's ``/viser/``
+            relay, which checks Host, Origin and the token like every request.
         token: access token; required (generated if ``None``) for non-loopback hosts.
         data_dir: dataset store folder (created on first use).
         models_dir: model registry folder (versions, active pointer).
@@ -25,13 +27,21 @@ class ServerConfig:
         heatmap_hz: viser heatmap colour update rate.
         max_upload_bytes: largest accepted import upload.
         viser: start the 3D view (tests of the API alone turn it off).
+        view_fps: frame-rate cap of the 3D view's rendering in the browser (0: the
+            browser's own rate, often 60 Hz); rendering in software WebGL costs about a
+            core per page at 60 Hz, which a console on the same machine needs.
+        priority: niceness the console's threads ask for (below 0 needs ``CAP_SYS_NICE``
+            or root; without it they keep the process's own). The live loop's thread
+            asks for its own, higher one (``LoopConfig.priority``). Threads that share the
+            GIL with the loop run above a browser on the same machine, so none of them is
+            preempted while the loop waits for the GIL.
         train_priority: ``idle`` (SCHED_IDLE: the live loop always first, training may
             starve on a busy machine) or ``nice`` (niceness +10 only).
     """
 
     host: str = "127.0.0.1"
     port: int = 8000
-    viser_port: int = 8080
+    viser_port: int = 0
     token: str | None = None
     data_dir: Path | None = None
     models_dir: Path | None = None
@@ -41,6 +51,8 @@ class ServerConfig:
     max_upload_bytes: int = 256 * 1024 * 1024
     viser: bool = True
     train_priority: Literal["idle", "nice"] = "idle"
+    view_fps: int = 30
+    priority: int = -5
 
     def __post_init__(self) -> None:
         for name in ("stream_hz", "pose_hz", "heatmap_hz"):
@@ -49,5 +61,9 @@ class ServerConfig:
                 raise ConfigError(f"{name} must lie in [0.5, 240] Hz, got {v}")
         if not 0 <= self.port <= 65535 or not 0 <= self.viser_port <= 65535:
             raise ConfigError(f"ports must lie in [0, 65535], got {self.port}, {self.viser_port}")
+        if not -20 <= self.priority <= 19:
+            raise ConfigError(f"priority (niceness) must lie in [-20, 19], got {self.priority}")
+        if not 0 <= self.view_fps <= 240:
+            raise ConfigError(f"view_fps must lie in [0, 240] (0: uncapped), got {self.view_fps}")
         if self.max_upload_bytes < 1024:
             raise ConfigError(f"max_upload_bytes must be >= 1024, got {self.max_upload_bytes}")

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from typing import Any
 
+from smi_console.control.timing import raise_thread_priority
 from smi_console.errors import SmiError
 from smi_console.server.app import create_app
 from smi_console.server.auth import TOKEN_PARAM
@@ -27,10 +29,16 @@ class Console:
     def __init__(self, state: ConsoleState, scene_view: Any | None = None) -> None:
         self.state = state
         self.scene_view = scene_view
+        if scene_view is not None:  # one heatmap modality for the page and the 3D view
+            state.scene_view = scene_view
+            if hasattr(scene_view, "set_modality"):
+                scene_view.set_modality(state.heat_modality)
+                scene_view.on_modality = lambda m: setattr(state, "heat_modality", m)
         self.app = create_app(state)
         self._server: Any = None
         self._thread: threading.Thread | None = None
         self.port: int | None = None
+        self.niceness: int | None = None  # of the console's threads, once started
 
     @property
     def url(self) -> str:
@@ -42,16 +50,27 @@ class Console:
 
     def start(self, timeout: float = 20.0) -> str:
         """Start the loop, the 3D view and the HTTP server; returns :attr:`url`."""
+        cfg = self.state.config
+        # threads inherit the niceness of the thread that creates them: ask for the
+        # console's for the threads started here, then give this thread its own back
+        own = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+        self.niceness = raise_thread_priority(cfg.priority)
+        try:
+            self._start_threads(cfg, timeout)
+        finally:
+            raise_thread_priority(own)
+        return self.url
+
+    def _start_threads(self, cfg: Any, timeout: float) -> None:
         import uvicorn
 
-        cfg = self.state.config
         self.state.loop.start()
         if self.scene_view is not None:
-            if self.state.token is None:  # loopback: the browser talks to viser directly
-                self.state.viser_url = self.scene_view.start(cfg.host)
-            else:  # viser has no access control: loopback only, relayed behind the token
-                self.scene_view.start("127.0.0.1")
-                self.state.viser_url = "/viser/"
+            # viser has no access control of its own (no Host, Origin or token check):
+            # it binds loopback only and the browser reaches it through ``/viser/``,
+            # where the console's guards apply (and the page's frame-rate cap is added)
+            self.scene_view.start("127.0.0.1")
+            self.state.viser_url = "/viser/"
             self.state.viser_port = self.scene_view.port
         config = uvicorn.Config(
             self.app,
@@ -72,7 +91,6 @@ class Console:
                 raise ServerStartError(f"the HTTP server did not start on {cfg.host}:{cfg.port}")
             time.sleep(0.02)
         self.port = self._server.servers[0].sockets[0].getsockname()[1]
-        return self.url
 
     def stop(self) -> None:
         """Stop everything started (idempotent); joins the threads."""

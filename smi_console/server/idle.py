@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import queue
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
 
+from smi_console.control.timing import Pacer
 from smi_console.server.history import FrameRing
 from smi_console.server.live import (
     Command,
@@ -104,7 +104,7 @@ class IdleLoop:
         seq, t = 0, 0.0
         frame = np.zeros((2, 301), np.float32)
         frame.setflags(write=False)
-        next_tick = time.perf_counter()
+        pacer = Pacer(period)
         while not self._stop.is_set():
             while True:
                 try:
@@ -125,9 +125,4 @@ class IdleLoop:
                 injecting=self._injecting,
                 model=self._model,
             )
-            next_tick += period
-            delay = next_tick - time.perf_counter()
-            if delay > 0:
-                self._stop.wait(delay)
-            else:
-                next_tick = time.perf_counter()
+            pacer.wait(self._stop.wait)

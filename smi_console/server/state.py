@@ -57,6 +57,8 @@ class ConsoleState:
         self.viser_url: str | None = None  # set once viser is up (``/viser/`` when proxied)
         self.viser_port: int | None = None  # loopback port of viser (for the relay)
         self.last_inject: Inject | None = None
+        self.heat_modality: str = "force"  # shared by the page's 2D view and the 3D view
+        self.scene_view: Any | None = None  # the 3D view, when one runs
         self.recording: dict[str, Any] | None = None
         self.started = time.time()
         self._enc_lock = threading.Lock()
@@ -73,6 +75,7 @@ class ConsoleState:
             None if rec is None else tuple(rec.get(k) for k in ("label", "done", "finished")),
             (job.get("state"), job.get("epoch")),
             tuple(extra["banners"]),
+            extra["view"]["modality"],
         )
         with self._enc_lock:
             if self._enc[0] == view.seq and self._enc[1] == key:
@@ -104,4 +107,5 @@ class ConsoleState:
             "recording": None if self.recording is None else dict(self.recording),
             "job": job,
             "banners": banners,
+            "view": {"modality": self.heat_modality},
         }

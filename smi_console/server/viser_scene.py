@@ -21,6 +21,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from smi_console.errors import UnknownNameError
 from smi_console.server.colors import HEAT_MODALITIES, HeatModality, heat_colors
 from smi_console.server.live import Command, LiveLoop, Poke
 from smi_console.server.meshes import body_meshes, hexagon_prism
@@ -81,6 +82,7 @@ class SceneView:
         pose_hz: body pose update rate.
         heatmap_hz: heatmap colour update rate.
         modality: initial heatmap modality.
+        shadows: cast and receive shadows (a shadow map per light: costly without a GPU).
     """
 
     def __init__(
@@ -92,6 +94,7 @@ class SceneView:
         pose_hz: float = 30.0,
         heatmap_hz: float = 30.0,
         modality: HeatModality = "force",
+        shadows: bool = False,
     ) -> None:
         self.model = model
         self.loop = loop
@@ -99,6 +102,9 @@ class SceneView:
         self.pose_hz = pose_hz
         self.heatmap_hz = heatmap_hz
         self.modality: HeatModality = modality
+        self.shadows = shadows
+        self.on_modality: Callable[[str], None] | None = None  # told of changes in its GUI
+        self._modality_gui: Any = None
         self.server: Any = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -143,6 +149,9 @@ class SceneView:
     def _build(self) -> None:
         srv, m = self.server, self.model
         srv.scene.set_up_direction("+z")
+        # shadow maps re-render the scene once per light each frame: off by default, since
+        # a browser without a GPU renders in software on the CPU the console needs
+        srv.scene.configure_default_lights(cast_shadow=self.shadows)
         srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, position=(0, 0, 0.0005))
         d = mujoco.MjData(m)
         key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
@@ -169,6 +178,8 @@ class SceneView:
                 color=tuple(int(255 * c) for c in bm.rgba[:3]),
                 opacity=None if bm.rgba[3] >= 0.999 else float(bm.rgba[3]),
                 flat_shading=True,
+                cast_shadow=self.shadows,
+                receive_shadow=self.shadows,
             )
         verts, faces = hexagon_prism(CELL_RADIUS_M * 0.95, 0.002)
         for side in SIDES:
@@ -196,11 +207,23 @@ class SceneView:
             handle.on_click(self._poker(side))
             self._heat[side] = handle
         gui = srv.gui.add_dropdown("Heatmap", options=HEAT_MODALITIES, initial_value=self.modality)
+        self._modality_gui = gui
 
         @gui.on_update
         def _(_: Any) -> None:
-            self.modality = gui.value  # the publisher picks it up
-            self._sent_colors.clear()
+            if gui.value != self.modality:
+                self.set_modality(gui.value)
+                if self.on_modality is not None:
+                    self.on_modality(gui.value)
+
+    def set_modality(self, modality: HeatModality) -> None:
+        """Colour the heatmaps by ``modality`` from the next update (and show it in the GUI)."""
+        if modality not in HEAT_MODALITIES:
+            raise UnknownNameError("heatmap modality", modality, HEAT_MODALITIES)
+        self.modality = modality  # the publisher picks it up
+        self._sent_colors.clear()
+        if self._modality_gui is not None and self._modality_gui.value != modality:
+            self._modality_gui.value = modality
 
     def _path(self, body: int) -> str:
         """Scene-node path of ``body``: ``/robot/<root>/.../<body>``."""

@@ -153,3 +153,40 @@ def test_the_real_time_thread_ticks_takes_intents_and_stops(robot_scene_factory)
     s = loop.snapshot()
     assert s.seq >= 10 and s.safety.estop and np.all(s.commands == 0)
     assert not any(t.name == "smi-teleop" for t in threading.enumerate())
+
+
+def test_real_time_pacing_catches_up_late_ticks_and_drops_only_a_stall():
+    import time
+
+    from smi_console.control.timing import Pacer
+
+    pacer, waits = Pacer(0.01, max_lag_s=0.1), []
+    pacer.due = time.perf_counter() + 0.04  # ahead of time: waits for the rest
+    pacer.wait(waits.append)
+    assert len(waits) == 1 and 0.04 < waits[0] <= 0.05
+    due = pacer.due = time.perf_counter() - 0.04  # 30 ms late after this tick: no wait,
+    pacer.wait(waits.append)  # the schedule stays (the next ticks catch up)
+    assert len(waits) == 1 and pacer.due == due + 0.01 and pacer.lost_s == 0.0
+    pacer.due = time.perf_counter() - 0.5  # a stall beyond max_lag_s: dropped and counted
+    pacer.wait(waits.append)
+    assert len(waits) == 1 and 0.45 < pacer.lost_s < 0.6
+    assert pacer.due >= time.perf_counter() - 0.05  # the schedule restarts now
+
+
+def test_the_real_time_thread_asks_for_its_priority(robot_scene_factory):
+    import os
+    import time
+
+    from smi_console.control.loop import LoopConfig
+    from smi_console.errors import ConfigError
+
+    own = os.getpriority(os.PRIO_PROCESS, 0)
+    cfg = LoopConfig(priority=min(19, own + 3))  # raising niceness needs no privilege
+    loop = TeleopLoop(robot_scene_factory(), ReplaySource(pressed_frames(50)), None, cfg)
+    loop.start()
+    time.sleep(0.2)
+    loop.stop()
+    assert loop.priority == min(19, own + 3)
+    assert os.getpriority(os.PRIO_PROCESS, 0) == own  # the rest of the process keeps its own
+    with pytest.raises(ConfigError, match="niceness"):
+        LoopConfig(priority=-30)

@@ -359,3 +359,17 @@ def test_the_root_redirect_keeps_the_token(client: TestClient) -> None:
     r = client.get("/?token=abc", follow_redirects=False)
     assert r.status_code in (302, 307) and r.headers["location"] == "/web/index.html?token=abc"
     assert client.get("/", follow_redirects=False).headers["location"] == "/web/index.html"
+
+
+def test_view_modality_is_shared_and_checked(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    assert client.get("/api/status").json()["view"] == {"modality": "force"}
+    r = client.put("/api/view", json={"modality": "proximity"})
+    assert r.status_code == 200 and console_state.heat_modality == "proximity"
+    assert client.get("/api/status").json()["view"] == {"modality": "proximity"}
+    r = client.put("/api/view", json={"modality": "sound"})
+    assert r.status_code == 422 and "combined" in r.json()["detail"]  # lists the valid ones
+    assert console_state.heat_modality == "proximity"
+    with client.websocket_connect(LOCAL_WS + "/api/stream") as ws:
+        assert ws.receive_json()["view"]["modality"] == "proximity"

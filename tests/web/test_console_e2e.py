@@ -1,4 +1,4 @@
-"""End to end in headless Chromium: record, relabel, undo, retrain, activate, inject, e-stop.
+"""End to end in headless Chromium: open, inject, record, relabel, undo, retrain, activate, e-stop.
 
 Runs the real console (simulated robot, viser, FastAPI) on free loopback ports and drives
 Debian's Chromium through Playwright. A screenshot of each step goes to test-artifacts/.
@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import httpx
 import numpy as np
 import pytest
 
@@ -63,6 +64,15 @@ def _until(cond: Callable[[], object], timeout: float, what: str) -> object:
         time.sleep(0.2)
 
 
+# animation frames the 3D view's page grants per second, over 2 s
+FPS_PROBE = """() => new Promise((done) => {
+  let n = 0; const t0 = performance.now();
+  const f = () => { n++; const dt = performance.now() - t0;
+    if (dt < 2000) requestAnimationFrame(f); else done(n / (dt / 1000)); };
+  requestAnimationFrame(f);
+})"""
+
+
 @pytest.fixture
 def console(tmp_path: Path):
     from smi_console.server.bootstrap import ServeOptions, build_console
@@ -108,8 +118,28 @@ class Flow:
         self.page.goto(self.console.url)
         self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
         _until(self.last, 30, "the first stream message")
-        assert self.page.get_attribute("#viser", "src") == self.state.viser_url
-        time.sleep(2.0)  # let the 3D view draw once
+        src = self.page.get_attribute("#viser", "src")
+        assert src.startswith("/viser/?websocket="), src  # through the console's relay
+
+        def frame():
+            f = self.page.query_selector("#viser").content_frame()
+            return f if f is not None and "/viser/" in f.url else None
+
+        view = _until(frame, 30, "the 3D view's frame")
+        view.wait_for_selector("canvas", timeout=30_000)  # viser drew its scene
+        fps = view.evaluate(FPS_PROBE)  # the page's render loop, behind the cap
+        assert 3 < fps <= 1.1 * self.state.config.view_fps, fps
+        # one heatmap modality for the page and the 3D view, both ways
+        self.page.select_option("#modality", "proximity")
+        _until(lambda: self.state.scene_view.modality == "proximity", 10, "the 3D modality")
+        with httpx.Client(base_url=self.console.url) as c:  # as another tab would
+            assert c.put("/api/view", json={"modality": "acceleration"}).status_code == 200
+            assert c.put("/api/view", json={"modality": "sound"}).status_code in (400, 404, 422)
+        _until(
+            lambda: self.page.input_value("#modality") == "acceleration", 10, "the page selector"
+        )
+        self.page.select_option("#modality", "force")
+        _until(lambda: self.state.heat_modality == "force", 10, "the modality back")
         self.shot("01-open")
         self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
 
@@ -129,7 +159,7 @@ class Flow:
         assert len(items) == 8
         assert sorted({i["label"] for i in items}) == ["no-touch", "push"]
         page.wait_for_selector("#traj-table tr[data-id]")
-        self.shot("02-recorded")
+        self.shot("03-recorded")
 
     def relabel_delete_undo(self) -> None:
         ds, page = self.state.dataset, self.page
@@ -145,8 +175,8 @@ class Flow:
         assert page.evaluate(
             "window.__xss === undefined && !document.querySelector('#traj-table img')"
         )
-        ds.undo()
-        self.state.revs.store += 1
+        page.click(f"{cell} button.tag-rm")  # the chip's remove button
+        _until(lambda: XSS not in ds.get(tid)[1]["tags"], 30, "the tag removal")
         page.click(f"#traj-table tr[data-id='{tid}'] button.play")  # playback with a scrubber
         page.wait_for_selector("#playback:not(.hidden)")
         page.fill("#pb-scrub", "200")
@@ -154,7 +184,7 @@ class Flow:
         assert f"#{tid} pull" in page.inner_text("#pb-info") and "201/375" in page.inner_text(
             "#pb-info"
         )
-        self.shot("03-relabelled-playback")
+        self.shot("04-relabelled-playback")
         page.click("#pb-close")
         page.wait_for_selector(row)
         page.select_option(row, old)
@@ -164,7 +194,7 @@ class Flow:
         page.click("#btn-undo")
         _until(lambda: len(ds.list()) == 8, 30, "the undo")
         page.wait_for_selector(f"#traj-table tr[data-id='{tid}']")
-        self.shot("04-undone")
+        self.shot("05-undone")
 
     def retrain_and_activate(self, epochs: int = 20) -> None:
         page = self.page
@@ -177,13 +207,14 @@ class Flow:
         assert page.evaluate("document.getElementById('tr-progress').value") == epochs
         page.wait_for_selector("#tr-result:not(.hidden)")
         self.job = self.state.jobs.status()
-        self.shot("05-trained")
+        self.shot("06-trained")
         page.click("#btn-activate-new")
         _until(lambda: self.last()["model"] == self.job["version"], 30, "the loop to swap models")
 
-    def inject_push(self) -> None:
+    def inject_push(self, shot: str) -> None:
         """The push bar rises and the robot moves (push drives the wheels)."""
         self.page.click("button[data-tab='live']")
+        _until(lambda: self.last()["injecting"] is None, 60, "the hand to be free")
         before = self.last()["targets"]
         k = CLASS_SLUGS.index("push")
 
@@ -201,13 +232,17 @@ class Flow:
             return float(self.page.evaluate(BAR_FILL_JS, [f"bars-{side}", k]))
 
         self.page.click("button[data-tab='live']")
+        self.page.select_option("#inj-patch", "both")
+        self.page.select_option("#inj-motion", "push")
+        self.page.fill("#inj-duration", "3.75")
         bar0 = max(bar("left"), bar("right"))
         self.page.click("#btn-inject")
         _until(risen, 30, "the push probability to rise")
         _until(lambda: max(bar("left"), bar("right")) > 0.5, 10, "the drawn push bar to rise")
         assert bar0 < 0.5, f"the push bar was already {bar0:.2f} before the injection"
         _until(moved, 30, "the robot to move")
-        self.shot("06-inject")
+        self.shot(shot)
+        _until(lambda: self.last()["injecting"] is None, 60, "the injection to end")
 
     def estop(self) -> None:
         self.page.click("#btn-estop")
@@ -215,7 +250,7 @@ class Flow:
         time.sleep(0.3)
         assert np.all(np.asarray(self.last()["commands"]) == 0.0)
         assert "latched" in self.page.inner_text("#btn-estop").lower()
-        self.shot("07-estop")
+        self.shot("08-estop")
 
 
 def test_console_flow_in_a_real_browser(console) -> None:
@@ -234,10 +269,11 @@ def test_console_flow_in_a_real_browser(console) -> None:
             page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
             flow = Flow(console, page)
             flow.open()
+            flow.inject_push("02-inject")  # the model shipped with the package
             flow.record_dataset()
             flow.relabel_delete_undo()
             flow.retrain_and_activate()
-            flow.inject_push()
+            flow.inject_push("07-inject-new-model")  # the model just trained and activated
             flow.estop()
         finally:
             browser.close()

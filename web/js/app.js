@@ -1,5 +1,5 @@
 // The console page: live view, injection, safety; labelling and training live in their modules.
-import { decodeFrames, get, post, stream, url } from "./api.js";
+import { api, decodeFrames, get, post, stream, url } from "./api.js";
 import { drawBars, Heatmap, History, setStops } from "./draw.js";
 import { initData, onStoreRev, playback } from "./data.js";
 import { el, fill } from "./dom.js";
@@ -112,6 +112,8 @@ function render(m) {
   $("inject-state").dataset.injecting = m.injecting ? JSON.stringify(m.injecting) : "";
   const banners = (m.banners || []).join("\n");
   if (banners !== ui.banners) { ui.banners = banners; fill($("banners"), (m.banners || []).map((b) => el("div", {}, b))); }
+  const mod = m.view && m.view.modality;  // shared with other pages and the 3D view
+  if (mod && mod !== ui.modality && document.activeElement !== $("modality")) { ui.modality = mod; $("modality").value = mod; }
   const rec = m.recording;
   $("rec-progress").value = rec && !rec.finished ? rec.done : 0;
   $("rec-state").textContent = rec ? (rec.finished ? (rec.error ? "recording failed: " + rec.error : `recorded ${rec.label} (ids ${(rec.ids || []).join(", ")})`) : `recording ${rec.label}… ${rec.done}/${rec.steps}`) : "";
@@ -154,6 +156,10 @@ async function main() {
     const hit = ui.heat.hit((ev.clientX - r.left) * sx, (ev.clientY - r.top) * sy);
     if (hit) act(() => post("/api/poke", { patch: hit.side, cell: hit.cell }), `poked ${hit.side} cell ${hit.cell}`);
   });
+  $("modality").onchange = () => {
+    ui.modality = $("modality").value;
+    act(() => api("PUT", "/api/view", { modality: ui.modality }));
+  };
   $("btn-inject").onclick = fire;
   $("btn-hold").onclick = toggleHold;
   $("btn-estop").onclick = estop;

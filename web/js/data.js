@@ -30,7 +30,8 @@ function trajectoryRow(r) {
     el("td", {}, r.id),
     el("td", {}, el("select", { class: "relabel" }, classOptions(r.label))),
     el("td", {}, r.side), el("td", {}, r.operator), el("td", {}, r.source),
-    el("td", { class: "tags" }, r.tags.join(", ")),
+    el("td", { class: "tags" }, r.tags.map((t) => el("span", { class: "tag" }, t,
+      el("button", { class: "tag-rm", title: `remove tag ${t}`, dataset: { tag: t } }, "×")))),
     el("td", {}, el("button", { class: "play" }, "play"), " ",
       el("button", { class: "tag-add" }, "+tag"), " ", el("button", { class: "delete" }, "delete")));
 }
@@ -102,7 +103,10 @@ export function initData() {
     const id = +tr.dataset.id;
     if (ev.target.classList.contains("play")) startPlayback(id);
     else if (ev.target.classList.contains("delete")) act(() => del(`/api/trajectories/${id}`), `deleted #${id} (undo to restore)`);
-    else if (ev.target.classList.contains("tag-add")) {
+    else if (ev.target.classList.contains("tag-rm")) {
+      const tag = ev.target.dataset.tag;
+      act(() => patch(`/api/trajectories/${id}`, { remove_tags: [tag] }), `removed tag ${tag} from #${id} (undo to restore)`);
+    } else if (ev.target.classList.contains("tag-add")) {
       const tag = prompt("tag to add"); if (tag) act(() => patch(`/api/trajectories/${id}`, { add_tags: [tag] }), `tagged #${id}`);
     }
   });

@@ -7,8 +7,10 @@ from typing import Any
 
 import numpy as np
 from fastapi import APIRouter, Depends
+from pydantic import BaseModel, Field
 
 from smi_console.classes import CLASS_SLUGS, display_name
+from smi_console.errors import UnknownNameError
 from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES, view_json
 from smi_console.server.routers.deps import get_state
@@ -83,3 +85,21 @@ def layout() -> dict[str, Any]:
         lay = patch_layout(side)
         out[side] = np.round(lay.centres[:, :2], 5).tolist()
     return out
+
+
+class ViewRequest(BaseModel):
+    """Settings of the live views shared by every page and the 3D view."""
+
+    modality: str = Field(description="heatmap modality: force, proximity, acceleration, combined")
+
+
+@router.put("/view", summary="Set the heatmap modality of the 2D and 3D views")
+def set_view(req: ViewRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
+    """Every page and the 3D view colour the patches by ``modality`` from the next frame."""
+    if req.modality not in HEAT_MODALITIES:
+        raise UnknownNameError("heatmap modality", req.modality, HEAT_MODALITIES)
+    with state.lock:
+        state.heat_modality = req.modality
+        if state.scene_view is not None and hasattr(state.scene_view, "set_modality"):
+            state.scene_view.set_modality(req.modality)
+    return {"modality": req.modality}
