@@ -28,6 +28,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument(
         "--operators", default=None, help="comma-separated operator profiles (default: all)"
     )
+    p.add_argument(
+        "--prior-probability",
+        type=float,
+        default=1.0,
+        help="share of trajectories that start mid-way through another motion (trick 2; "
+        "default 1, as the paper); the others start from rest, the hand away",
+    )
     p.add_argument("--seed", type=int, default=0, help="master seed (same seed, same data)")
     p.add_argument(
         "--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes"
@@ -48,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         operators=parse_operators(args.operators),
         seed=args.seed,
         workers=args.workers,
+        prior_probability=args.prior_probability,
     )
     summary = generate_dataset(config, args.out, progress=not args.no_progress)
     print(f"wrote {summary} to {args.out}")

@@ -132,6 +132,19 @@ def test_generate_cli_writes_a_store_and_the_same_seed_gives_the_same_data(tmp_p
             hashes.append(store.data_hash())
     assert hashes[0] == hashes[1]
     assert main(["generate", "--out", str(tmp_path / "c"), "--classes", "wave"]) == 2
+    bad = ["generate", "--out", str(tmp_path / "d"), "--prior-probability", "1.5"]
+    assert main(bad) == 2 and not (tmp_path / "d").exists()
+
+
+def test_generate_cli_can_start_trajectories_from_rest(tmp_path):
+    argv = ["generate", "--out", str(tmp_path), "--per-class", "1", "--classes", "push,pull"]
+    argv += ["--workers", "1", "--no-progress", "--prior-probability", "0", "--seed", "1"]
+    assert main(argv) == 0
+    with Store.open(tmp_path, readonly=True) as store:
+        recs = store.arrays()[2]
+    assert len(recs) == 2
+    assert all(r.meta.prior_label is None and r.meta.onset_step == 0 for r in recs)
+    assert all("trick2" not in r.meta.tags for r in recs)
 
 
 def test_a_default_style_run_needs_no_retries_and_reports_them(tmp_path):
