@@ -22,8 +22,21 @@ def by_condition(results: Sequence[JobResult]) -> dict[str, list[JobResult]]:
     return dict(groups)
 
 
+def curve_spread(results: Sequence[JobResult], metric: str = "val_acc") -> float:
+    """Seed dependence of a condition's learning curves: the std over seeds at each epoch,
+    averaged over the last half of the epochs (0 with one seed or no curves)."""
+    curves = [r.curves.get(metric) for r in results]
+    curves = [c for c in curves if c]
+    if len(curves) < 2:
+        return 0.0
+    n = min(len(c) for c in curves)
+    y = np.array([c[:n] for c in curves], dtype=float)
+    return float(y.std(axis=0, ddof=1)[n // 2 :].mean())
+
+
 def condition_table(results: Sequence[JobResult], metric: str = "val_acc") -> list[dict[str, Any]]:
-    """Per condition: seeds, mean, std, min and max of a final metric."""
+    """Per condition: seeds, mean, std, min and max of a final metric, and the spread of
+    its curves over seeds (:func:`curve_spread`)."""
     rows = []
     for cond, rs in by_condition(results).items():
         vals = np.array([r.metrics[metric] for r in rs], dtype=float)
@@ -35,6 +48,7 @@ def condition_table(results: Sequence[JobResult], metric: str = "val_acc") -> li
                 "std": float(vals.std(ddof=1)) if len(vals) > 1 else 0.0,
                 "min": float(vals.min()),
                 "max": float(vals.max()),
+                "curve_std": curve_spread(rs, metric),
             }
         )
     return rows
@@ -126,14 +140,20 @@ def write_summary(
         "",
         f"Final {metric} per condition (mean ± std over seeds):",
         "",
-        "| condition | seeds | mean | std | min | max |",
-        "|---|---|---|---|---|---|",
+        "| condition | seeds | mean | std | min | max | curve spread over seeds |",
+        "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         lines.append(
             f"| {row['condition']} | {row['seeds']} | {row['mean']:.4f} | {row['std']:.4f} "
-            f"| {row['min']:.4f} | {row['max']:.4f} |"
+            f"| {row['min']:.4f} | {row['max']:.4f} | {row['curve_std']:.4f} |"
         )
+    lines += [
+        "",
+        "Curve spread over seeds: the std over seeds of the per-epoch curve, averaged over "
+        "the last half of the epochs (how much the result depends on the seed along the "
+        "way, not only at the end).",
+    ]
     lines += ["", *(f"![{Path(f).stem}]({Path(f).name})" for f in figures), ""]
     if notes:
         lines += [notes, ""]

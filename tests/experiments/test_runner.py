@@ -4,6 +4,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from smi_console.errors import ConfigError
@@ -118,3 +119,26 @@ def test_ray_backend_runs_jobs_on_a_local_ray_instance(tmp_path):
     assert len(results) == 2 and all(result_path(tmp_path, j).exists() for j in jobs)
     local = run_jobs(jobs, TARGET, tmp_path / "local", RunnerConfig(progress=False))
     assert [r.curves for r in results] == [r.curves for r in local]
+
+
+def test_curve_spread_is_the_mean_std_over_seeds_of_the_last_half():
+    from smi_console.experiments.jobs import JobResult
+    from smi_console.experiments.report import curve_spread
+
+    def res(seed, curve):
+        job = Job(experiment="t", condition="c", seed=seed, params={})
+        return JobResult(
+            job=job,
+            metrics={"val_acc": curve[-1]},
+            curves={"val_acc": curve},
+            seconds=0.0,
+            host="h",
+        )
+
+    a, b = [0.0, 0.0, 0.5, 0.5], [0.0, 1.0, 0.5, 0.7]
+    # last half: epochs 2-3; std (ddof 1) over the two seeds: 0 and 0.1414
+    assert curve_spread([res(0, a), res(1, b)]) == pytest.approx(np.sqrt(0.02) / 2)
+    assert curve_spread([res(0, a)]) == 0.0
+    assert condition_table([res(0, a), res(1, b)])[0]["curve_std"] == pytest.approx(
+        0.0707, abs=1e-4
+    )
