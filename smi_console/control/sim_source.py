@@ -20,7 +20,7 @@ import numpy as np
 from smi_console.errors import check_choice
 from smi_console.sim import names
 from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
-from smi_console.sim.motions import HandCommand, get_motion, mirror_command
+from smi_console.sim.motions import HandCommand, get_motion, mirror_command, poke
 from smi_console.sim.operators import OPERATOR_NAMES, MotionParams, get_operator
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
 from smi_console.skin.frame import SIDES, Side
@@ -33,6 +33,7 @@ FORCE_GAIN = 0.012  # depth rate per newton of force error (m / (N s)), as the g
 MAX_DEPTH = 0.05  # the target never goes deeper than this below the surface (m)
 RELEASE = 0.85  # per-frame decay of the depth while a program holds no force
 POKE_S = 0.6  # length of a poke (s)
+POKE_N = 3.0  # fingertip force of a poke (N)
 
 
 def hand_name(side: Side) -> str:
@@ -68,6 +69,11 @@ class _Play:
     start: float  # loop time at which it started (s)
     end: float  # loop time at which the hand is released (inf: hold)
     depth: float = 0.0
+    cell: int | None = None  # the poked cell, for a poke
+
+    @property
+    def program(self) -> Any:
+        return poke if self.cell is not None else get_motion(self.motion).program
 
 
 class SimSource:
@@ -110,14 +116,14 @@ class SimSource:
         if isinstance(intent, Poke):
             check_choice("patch side", intent.side, self.sides)
             centre = patch_layout("right").centres[int(intent.cell)]  # canonical frame
-            params = MotionParams(force=6.0, offset=(float(centre[0]), float(centre[1]) - 0.01))
-            self._start(intent.side, _Play("push", params, t, t + POKE_S))
+            params = MotionParams(force=POKE_N, offset=(float(centre[0]), float(centre[1])))
+            self._start(intent.side, _Play("poke", params, t, t + POKE_S, cell=int(intent.cell)))
             return True
         return False
 
     def _start(self, side: str, play: _Play) -> None:
         self._play[side] = play
-        cmd = get_motion(play.motion).program(0.0, play.params)
+        cmd = play.program(0.0, play.params)
         pos, quat, cmd = self._world(side, cmd)
         lift = self._mount_pose(side)[1] @ np.array([0.0, 0.0, 0.01])
         self.hands[side].place(self.scene.data, pos + lift, quat, cmd.posture)
@@ -160,7 +166,7 @@ class SimSource:
             if t >= play.end:
                 self._release(side)
                 continue
-            cmd = get_motion(play.motion).program(t - play.start, play.params)
+            cmd = play.program(t - play.start, play.params)
             if cmd.force is not None:
                 err = cmd.force - force
                 play.depth = float(np.clip(play.depth + FORCE_GAIN * err * 0.01, -0.01, MAX_DEPTH))
@@ -191,6 +197,7 @@ class SimSource:
         """What each hand is doing (``None`` when both are parked)."""
         active = {
             s: {"motion": p.motion, "since": p.start, "until": p.end}
+            | ({} if p.cell is None else {"poke": p.cell})
             for s, p in self._play.items()
             if p is not None
         }

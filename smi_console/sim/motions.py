@@ -199,6 +199,23 @@ def _touch(toward: float) -> Program:
     return program
 
 
+def poke(t: float, p: MotionParams) -> HandCommand:
+    """A click on a cell: the index fingertip pressed on ``p.offset`` (canonical patch
+    frame), lightly (``p.force``, force controlled), from 0.15 s on; not one of the 17
+    classes (the console's cell pokes)."""
+    down = smooth(t, 0.0, 0.15)
+    z = 0.045 + 0.02 * (1.0 - down)
+    force = p.force if down > 0.95 else None
+    pos = _base(p, _INDEX_X + POKE_TIP_DX, -0.075 + POKE_TIP_DY, z)
+    return HandCommand(pos, _yaw(p) + np.array([-0.25, 0.0, 0.0]), _POINT, force)
+
+
+# Hand placement (m) that puts the pointing fingertip on the offset: measured, the most
+# pressed cell is the poked one for 21 of 22 cells (tests/control/test_poke.py).
+POKE_TIP_DX = 0.0
+POKE_TIP_DY = 0.005
+
+
 _HEEL = Posture(np.full(5, -0.45), np.full(5, 0.05), 0.25)
 
 

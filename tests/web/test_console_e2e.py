@@ -140,8 +140,56 @@ class Flow:
         )
         self.page.select_option("#modality", "force")
         _until(lambda: self.state.heat_modality == "force", 10, "the modality back")
+        self.poke_a_cell_in_3d(view)
         self.shot("01-open")
         self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
+
+    def poke_a_cell_in_3d(self, view) -> None:
+        """Aim the page's 3D camera at a cell of the right patch and click it: the hand
+        pokes that cell (its pad force rises there)."""
+        import mujoco
+
+        from smi_console.skin.layout import CELL_PITCH_M, patch_layout
+
+        centres = patch_layout("right").centres
+        cell = int(np.argmin(np.linalg.norm(centres - centres.mean(0), axis=1)))
+        m = self.console.scene_view.model
+        d = mujoco.MjData(m)
+        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
+        mujoco.mj_resetDataKeyframe(m, d, key)
+        mujoco.mj_forward(m, d)
+        sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"right_cell{cell:02d}")
+        pos, normal = d.site_xpos[sid].copy(), d.site_xmat[sid].reshape(3, 3)[:, 2].copy()
+        clients = self.console.scene_view.server.get_clients()
+        assert clients, "the page's 3D view is not connected to viser"
+        for client in clients.values():
+            client.camera.position = tuple(pos + 0.3 * normal)  # (moves the look-at along)
+            client.camera.look_at = tuple(pos)
+        time.sleep(2.0)  # the camera moves, the page draws and reports its camera back
+        self.shot("01b-aim-3d")
+        canvas = view.locator("canvas[data-engine]")  # three.js's (viser has other canvases)
+        box = canvas.bounding_box()
+        cam = next(iter(clients.values())).camera  # as the page reports it (OpenCV axes)
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, np.asarray(cam.wxyz, float))
+        x, y, z = rot.reshape(3, 3).T @ (pos - np.asarray(cam.position))
+        assert z > 0, "the cell is behind the 3D view's camera"
+        f = box["height"] / 2 / np.tan(cam.fov / 2)
+        at = {"x": box["width"] / 2 + f * x / z, "y": box["height"] / 2 + f * y / z}
+        assert 0 < at["x"] < box["width"] and 0 < at["y"] < box["height"], at
+        canvas.click(position=at)
+
+        def poked() -> int | None:
+            return ((self.last()["injecting"] or {}).get("right") or {}).get("poke")
+
+        _until(lambda: poked() is not None, 20, "the click to poke a cell")
+        hit = poked()
+        self.shot("01c-poke-3d")
+        near = float(np.linalg.norm(centres[hit] - centres[cell]))
+        assert near < 1.5 * CELL_PITCH_M, f"poked cell {hit}, {near * 1000:.0f} mm from {cell}"
+        _until(lambda: self.last()["injecting"] is None, 30, "the poke to end")
+        frames = np.asarray(self.state.loop.history(150))[:, 1].reshape(-1, 43, 7)
+        assert frames[:, hit, :3].sum(1).max() > 0.1, "the poked cell was not pressed"
 
     def record_dataset(self) -> None:
         """Push on both patches and no-touch, twice each: 8 trajectories."""
