@@ -3,11 +3,15 @@
 Each patch operates its own side of the robot. For command ``i`` with the class pair
 ``(c_i+, c_i-)``::
 
-    a_i = k_i * F_t * (p(c_i+) - p(c_i-))
+    a_i = k_i * min(F_t, F_max_i) * (p(c_i+) - p(c_i-))
 
 where ``p`` is the classifier output averaged over the last ``window`` 100 Hz steps with
 equal weights, and ``F_t`` the magnitude of the patch's pseudo-force averaged over the same
-steps. A per-command deadzone and saturation follow. Commands are produced at
+steps. ``F_max_i`` (``force_cap``, optional, default none) is the top of the force range
+of the motions that drive command ``i``, for which its gain ``k_i`` is calibrated: a
+harder press speeds that command no further, and a motion of another, much harder kind
+(a push at 50 N) cannot turn the classifier's residual probability of a light motion (a
+grab at 2 N) into a full-speed command. A per-command deadzone and saturation follow. Commands are produced at
 ``rate_hz`` (20 Hz by default: one command per 5 frames).
 
 The gains, deadzones, saturations and the class-to-command table live in
@@ -49,6 +53,7 @@ class MappingConfig:
         gains: per command ``k_i`` (command unit per newton).
         deadzones: per command, magnitudes at or below this become 0 (command unit).
         saturations: per command, the largest magnitude sent (command unit).
+        force_caps: per command, ``F_max_i`` in newtons (``inf``: no cap); empty = none.
     """
 
     rate_hz: float = 20.0
@@ -59,6 +64,7 @@ class MappingConfig:
     gains: tuple[float, ...] = ()
     deadzones: tuple[float, ...] = ()
     saturations: tuple[float, ...] = ()
+    force_caps: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         check_choice("deadzone mode", self.deadzone_mode, DEADZONE_MODES)
@@ -71,6 +77,13 @@ class MappingConfig:
                 raise ConfigError(
                     f"{name}: need one entry per command {COMMAND_NAMES}, got {len(getattr(self, name))}"
                 )
+        if self.force_caps and len(self.force_caps) != N_COMMANDS:
+            raise ConfigError(
+                f"force_caps: need one entry per command {COMMAND_NAMES} (or none), got "
+                f"{len(self.force_caps)}"
+            )
+        if any(not c > 0 for c in self.force_caps):
+            raise ConfigError(f"force_caps must be > 0 N (inf: none), got {self.force_caps}")
         for slug in self.positive + self.negative:
             class_index(slug)
         for i, n in enumerate(COMMAND_NAMES):
@@ -122,7 +135,13 @@ class MappingConfig:
             gains=tuple(float(r["gain"]) for r in rows),
             deadzones=tuple(float(r.get("deadzone", 0.0)) for r in rows),
             saturations=tuple(float(r["saturation"]) for r in rows),
+            force_caps=tuple(float(r.get("force_cap", np.inf)) for r in rows),
         )
+
+    @property
+    def caps(self) -> np.ndarray:
+        """``(8,)`` force caps in newtons (``inf`` where none)."""
+        return np.asarray(self.force_caps) if self.force_caps else np.full(N_COMMANDS, np.inf)
 
 
 def pair_matrix(config: MappingConfig, classes: tuple[str, ...] = CLASS_SLUGS) -> np.ndarray:
@@ -172,7 +191,8 @@ def map_command(
     if probs.shape != (len(classes),):
         raise ShapeError(f"probs: expected ({len(classes)},), got {probs.shape}")
     diff = pair_matrix(config, classes) @ probs
-    raw = np.asarray(config.gains) * max(float(force_n), 0.0) * diff
+    force = np.minimum(max(float(force_n), 0.0), config.caps)
+    raw = np.asarray(config.gains) * force * diff
     return shape_commands(raw, config)
 
 
@@ -224,8 +244,10 @@ class Mapper:
         """``(2, 8)`` commands (rows left, right) from the current window."""
         probs, force = self.averaged()
         gains = np.asarray(self.config.gains)
+        caps = self.config.caps
         out = np.empty((2, N_COMMANDS))
         for row in range(2):
-            raw = gains * max(float(force[row]), 0.0) * (self._pairs @ probs[row])
+            f = np.minimum(max(float(force[row]), 0.0), caps)
+            raw = gains * f * (self._pairs @ probs[row])
             out[row] = shape_commands(raw, self.config)
         return out

@@ -55,6 +55,28 @@ def test_command_grows_linearly_with_the_pseudo_force_until_saturation():
     assert map_command(p, 0.0, "right", CFG)[0] == 0.0
 
 
+def test_the_force_cap_limits_what_another_motions_force_can_drive():
+    wx = COMMAND_NAMES.index("wx")
+    cap = CFG.force_caps[wx]
+    assert cap == 8.0
+    # a push at 21 N with a residual 10 % on grab-right: the grab command sees at most cap
+    p = 0.9 * onehot("push") + 0.1 * onehot("grab-right")
+    a = map_command(p, 21.0, "right", CFG)
+    assert a[wx] == pytest.approx(CFG.gains[wx] * cap * 0.1 - CFG.deadzones[wx])
+    assert a[wx] == pytest.approx(map_command(p, cap, "right", CFG)[wx])
+    uncapped = MappingConfig(**{**CFG.__dict__, "force_caps": ()})
+    assert map_command(p, 21.0, "right", uncapped)[wx] > 2 * a[wx]
+    # below the cap, eq. 9 unchanged; the wheel has no cap
+    assert map_command(p, 4.0, "right", CFG)[wx] == pytest.approx(
+        map_command(p, 4.0, "right", uncapped)[wx]
+    )
+    assert np.isinf(CFG.caps[COMMAND_NAMES.index("wheel")])
+    with pytest.raises(ConfigError, match="force_caps"):
+        MappingConfig(**{**CFG.__dict__, "force_caps": (1.0,) * 7})
+    with pytest.raises(ConfigError, match="force_caps"):
+        MappingConfig(**{**CFG.__dict__, "force_caps": (0.0,) * 8})
+
+
 def test_probability_difference_is_what_moves():
     p = 0.6 * onehot("torque-right") + 0.4 * onehot("torque-left")
     a = map_command(p, 5.0, "right", CFG)[0]
