@@ -75,23 +75,28 @@ class StageTimer:
         return out
 
 
-def raise_thread_priority(niceness: int) -> int:
+def raise_thread_priority(niceness: int) -> int | None:
     """Ask the OS to run the calling thread at ``niceness`` (Linux: per thread).
 
     A live loop beside a browser rendering in software, or beside training, gets its
     time slices first. Lowering niceness below 0 needs ``CAP_SYS_NICE`` (or root);
-    without it the thread keeps its niceness. Returns the niceness the thread runs at.
+    without it the thread keeps its niceness. Returns the niceness the thread runs at,
+    ``None`` where the OS has no per-thread niceness (then nothing is changed).
     """
-    if not hasattr(os, "setpriority"):
-        return 0
+    import sys
     import threading
 
+    if not sys.platform.startswith("linux") or not hasattr(os, "setpriority"):
+        return None
     tid = threading.get_native_id()
     try:
         os.setpriority(os.PRIO_PROCESS, tid, int(niceness))
-    except (PermissionError, OSError):
+    except OSError:  # PermissionError included: keep the current niceness
         pass
-    return os.getpriority(os.PRIO_PROCESS, tid)
+    try:
+        return os.getpriority(os.PRIO_PROCESS, tid)
+    except OSError:
+        return None
 
 
 class Pacer:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from typing import Any
@@ -33,12 +32,18 @@ class Console:
             state.scene_view = scene_view
             if hasattr(scene_view, "set_modality"):
                 scene_view.set_modality(state.heat_modality)
-                scene_view.on_modality = lambda m: setattr(state, "heat_modality", m)
+                scene_view.on_modality = self._on_3d_modality
         self.app = create_app(state)
         self._server: Any = None
         self._thread: threading.Thread | None = None
         self.port: int | None = None
         self.niceness: int | None = None  # of the console's threads, once started
+
+    def _on_3d_modality(self, modality: str) -> None:
+        """The 3D view's own selector changed: the page follows (as after PUT /api/view)."""
+        with self.state.lock:
+            self.state.heat_modality = modality
+            self.scene_view.set_modality(modality)
 
     @property
     def url(self) -> str:
@@ -51,14 +56,23 @@ class Console:
     def start(self, timeout: float = 20.0) -> str:
         """Start the loop, the 3D view and the HTTP server; returns :attr:`url`."""
         cfg = self.state.config
-        # threads inherit the niceness of the thread that creates them: ask for the
-        # console's for the threads started here, then give this thread its own back
-        own = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
-        self.niceness = raise_thread_priority(cfg.priority)
-        try:
-            self._start_threads(cfg, timeout)
-        finally:
-            raise_thread_priority(own)
+        # Threads inherit the niceness of the thread that creates them, and a thread
+        # without privilege cannot lower its niceness again: a short-lived launcher thread
+        # takes the console's niceness and starts the others, the caller keeps its own.
+        failure: list[BaseException] = []
+
+        def launch() -> None:
+            self.niceness = raise_thread_priority(cfg.priority)
+            try:
+                self._start_threads(cfg, timeout)
+            except BaseException as exc:  # re-raised on the caller's thread
+                failure.append(exc)
+
+        launcher = threading.Thread(target=launch, name="smi-launcher", daemon=True)
+        launcher.start()
+        launcher.join()
+        if failure:
+            raise failure[0]
         return self.url
 
     def _start_threads(self, cfg: Any, timeout: float) -> None:

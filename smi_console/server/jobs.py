@@ -41,8 +41,8 @@ def _resolve(target: str) -> Callable[..., dict[str, Any]]:
 def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int, str]) -> None:
     """Child-process entry: lower priority, bounded threads, run the trainer, report."""
     threads, nice, priority = limits
-    try:
-        os.nice(nice)
+    try:  # at least ``nice``, whatever niceness the spawning thread had (the console's -5)
+        os.setpriority(os.PRIO_PROCESS, 0, max(os.getpriority(os.PRIO_PROCESS, 0), nice))
         if priority == "idle" and hasattr(os, "SCHED_IDLE"):  # only CPU time nobody wants
             os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
     except OSError:
@@ -75,7 +75,7 @@ class TrainingJobs:
         registry: where finished models are registered.
         target: ``"module:function"`` of the trainer (see module docstring).
         threads: torch threads of the training process.
-        nice: niceness increment of the training process.
+        nice: niceness of the training process (at least; absolute, not an increment).
         priority: ``idle``: also ``SCHED_IDLE`` (Linux), so training only gets CPU time
             that the live loop, the server and everything else leave (it can starve on a
             busy machine); ``nice``: niceness only.

@@ -211,10 +211,12 @@ class SceneView:
 
         @gui.on_update
         def _(_: Any) -> None:
-            if gui.value != self.modality:
-                self.set_modality(gui.value)
+            value = gui.value  # read once: a request thread may set it meanwhile
+            if value != self.modality:
                 if self.on_modality is not None:
-                    self.on_modality(gui.value)
+                    self.on_modality(value)  # the console sets the shared state and this view
+                else:
+                    self.set_modality(value)
 
     def set_modality(self, modality: HeatModality) -> None:
         """Colour the heatmaps by ``modality`` from the next update (and show it in the GUI)."""

@@ -165,11 +165,16 @@ class Flow:
         for client in clients.values():
             client.camera.position = tuple(pos + 0.3 * normal)  # (moves the look-at along)
             client.camera.look_at = tuple(pos)
-        time.sleep(2.0)  # the camera moves, the page draws and reports its camera back
+        cam = next(iter(clients.values())).camera  # as the page reports it (OpenCV axes)
+        _until(
+            lambda: np.linalg.norm(np.asarray(cam.position) - (pos + 0.3 * normal)) < 0.01,
+            20,
+            "the page to report the aimed camera",
+        )
+        time.sleep(0.5)  # and to draw with it
         self.shot("01b-aim-3d")
         canvas = view.locator("canvas[data-engine]")  # three.js's (viser has other canvases)
         box = canvas.bounding_box()
-        cam = next(iter(clients.values())).camera  # as the page reports it (OpenCV axes)
         rot = np.empty(9)
         mujoco.mju_quat2Mat(rot, np.asarray(cam.wxyz, float))
         x, y, z = rot.reshape(3, 3).T @ (pos - np.asarray(cam.position))
@@ -184,11 +189,13 @@ class Flow:
 
         _until(lambda: poked() is not None, 20, "the click to poke a cell")
         hit = poked()
+        t_poke = self.state.loop.view().seq
         self.shot("01c-poke-3d")
         near = float(np.linalg.norm(centres[hit] - centres[cell]))
         assert near < 1.5 * CELL_PITCH_M, f"poked cell {hit}, {near * 1000:.0f} mm from {cell}"
         _until(lambda: self.last()["injecting"] is None, 30, "the poke to end")
-        frames = np.asarray(self.state.loop.history(150))[:, 1].reshape(-1, 43, 7)
+        since = self.state.loop.view().seq - t_poke + 100  # from before the press on
+        frames = np.asarray(self.state.loop.history(min(since, 1400)))[:, 1].reshape(-1, 43, 7)
         assert frames[:, hit, :3].sum(1).max() > 0.1, "the poked cell was not pressed"
 
     def record_dataset(self) -> None:
@@ -223,7 +230,8 @@ class Flow:
         assert page.evaluate(
             "window.__xss === undefined && !document.querySelector('#traj-table img')"
         )
-        page.click(f"{cell} button.tag-rm")  # the chip's remove button
+        assert page.locator(f"{cell} button.tag-rm").count() == 1  # the row's only tag
+        page.click(f"{cell} button.tag-rm")  # its chip's remove button
         _until(lambda: XSS not in ds.get(tid)[1]["tags"], 30, "the tag removal")
         page.click(f"#traj-table tr[data-id='{tid}'] button.play")  # playback with a scrubber
         page.wait_for_selector("#playback:not(.hidden)")

@@ -158,6 +158,7 @@ async function main() {
   });
   $("modality").onchange = () => {
     ui.modality = $("modality").value;
+    $("modality").blur();  // focus would keep other tabs' and the 3D view's changes out
     act(() => api("PUT", "/api/view", { modality: ui.modality }));
   };
   $("btn-inject").onclick = fire;
