@@ -134,10 +134,15 @@ class _BrowserClients:
         self._pw.stop()
 
 
+def _control_loop(console: Any) -> Any:
+    """The control loop behind the server's adapter (the idle loop has none)."""
+    return getattr(console.state.loop, "loop", console.state.loop)
+
+
 def _measure(console: Any, seconds: float) -> dict[str, float]:
     loop = console.state.loop
     view = console.scene_view
-    inner = getattr(loop, "loop", loop)  # the control loop behind the server's adapter
+    inner = _control_loop(console)
     lost0 = getattr(inner, "lost_s", 0.0)
     s0, w0, c0 = loop.view().t, time.perf_counter(), _thread_cpu()
     h0, p0 = view.cpu_s["heat"], view.cpu_s["pose"]
@@ -239,8 +244,7 @@ def run(args: argparse.Namespace) -> dict:
     try:
         _hold_injection(console)
         time.sleep(1.0)
-        inner = getattr(console.state.loop, "loop", console.state.loop)
-        result["loop thread niceness"] = getattr(inner, "priority", None)
+        result["loop thread niceness"] = getattr(_control_loop(console), "priority", None)
         result["no clients"] = _measure(console, seconds)
         for n in (1, 3):
             clients = (_BrowserClients if kind == "browser" else _WsClients)(console, n)

@@ -190,10 +190,14 @@ def map_command(
     probs = np.asarray(probs, dtype=np.float64)
     if probs.shape != (len(classes),):
         raise ShapeError(f"probs: expected ({len(classes)},), got {probs.shape}")
-    diff = pair_matrix(config, classes) @ probs
+    return _commands(pair_matrix(config, classes) @ probs, force_n, config)
+
+
+def _commands(diff: np.ndarray, force_n: float, config: MappingConfig) -> np.ndarray:
+    """Eq. 9 with the force caps, then deadzone and saturation: ``(8,)`` commands from the
+    probability differences ``diff`` and ``|F_t|``."""
     force = np.minimum(max(float(force_n), 0.0), config.caps)
-    raw = np.asarray(config.gains) * force * diff
-    return shape_commands(raw, config)
+    return shape_commands(np.asarray(config.gains) * force * diff, config)
 
 
 class Mapper:
@@ -243,11 +247,6 @@ class Mapper:
     def command(self) -> np.ndarray:
         """``(2, 8)`` commands (rows left, right) from the current window."""
         probs, force = self.averaged()
-        gains = np.asarray(self.config.gains)
-        caps = self.config.caps
-        out = np.empty((2, N_COMMANDS))
-        for row in range(2):
-            f = np.minimum(max(float(force[row]), 0.0), caps)
-            raw = gains * f * (self._pairs @ probs[row])
-            out[row] = shape_commands(raw, self.config)
-        return out
+        return np.stack(
+            [_commands(self._pairs @ probs[row], force[row], self.config) for row in range(2)]
+        )

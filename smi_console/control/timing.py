@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import sys
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -83,9 +85,6 @@ def raise_thread_priority(niceness: int) -> int | None:
     without it the thread keeps its niceness. Returns the niceness the thread runs at,
     ``None`` where the OS has no per-thread niceness (then nothing is changed).
     """
-    import sys
-    import threading
-
     if not sys.platform.startswith("linux") or not hasattr(os, "setpriority"):
         return None
     tid = threading.get_native_id()
@@ -119,7 +118,6 @@ class Pacer:
         self.period_s = period_s
         self.max_lag_s = max_lag_s
         self.lost_s = 0.0
-        self.lags: deque[float] = deque(maxlen=4096)  # lag after each late tick (s)
         self.due = time.perf_counter()
 
     def restart(self) -> None:
@@ -133,8 +131,6 @@ class Pacer:
         lag = time.perf_counter() - self.due
         if lag < 0:
             sleep(-lag)
-            return
-        self.lags.append(lag)
-        if lag > self.max_lag_s:
+        elif lag > self.max_lag_s:
             self.lost_s += lag
             self.due = time.perf_counter()

@@ -32,18 +32,13 @@ class Console:
             state.scene_view = scene_view
             if hasattr(scene_view, "set_modality"):
                 scene_view.set_modality(state.heat_modality)
-                scene_view.on_modality = self._on_3d_modality
+                # the 3D view's own selector: the page follows, as after PUT /api/view
+                scene_view.on_modality = state.set_heat_modality
         self.app = create_app(state)
         self._server: Any = None
         self._thread: threading.Thread | None = None
         self.port: int | None = None
         self.niceness: int | None = None  # of the console's threads, once started
-
-    def _on_3d_modality(self, modality: str) -> None:
-        """The 3D view's own selector changed: the page follows (as after PUT /api/view)."""
-        with self.state.lock:
-            self.state.heat_modality = modality
-            self.scene_view.set_modality(modality)
 
     @property
     def url(self) -> str:

@@ -8,7 +8,9 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from smi_console.errors import UnknownNameError
 from smi_console.server.auth import resolve_token
+from smi_console.server.colors import HEAT_MODALITIES
 from smi_console.server.config import ServerConfig
 from smi_console.server.encode import view_json
 from smi_console.server.live import Inject, LiveLoop, View
@@ -63,6 +65,19 @@ class ConsoleState:
         self.started = time.time()
         self._enc_lock = threading.Lock()
         self._enc: tuple[int, Any, str] = (-1, None, "")
+
+    def set_heat_modality(self, modality: str) -> None:
+        """Colour every page's and the 3D view's heatmaps by ``modality`` (one action).
+
+        Raises:
+            UnknownNameError: not one of the heatmap modalities.
+        """
+        if modality not in HEAT_MODALITIES:
+            raise UnknownNameError("heatmap modality", modality, HEAT_MODALITIES)
+        with self.lock:
+            self.heat_modality = modality
+            if self.scene_view is not None and hasattr(self.scene_view, "set_modality"):
+                self.scene_view.set_modality(modality)
 
     def encoded_stream(self) -> str:
         """The stream message for the current tick, encoded once and shared by all clients."""

@@ -10,7 +10,6 @@ from fastapi import APIRouter, Depends
 from pydantic import BaseModel, Field
 
 from smi_console.classes import CLASS_SLUGS, display_name
-from smi_console.errors import UnknownNameError
 from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES, view_json
 from smi_console.server.routers.deps import get_state
@@ -96,10 +95,5 @@ class ViewRequest(BaseModel):
 @router.put("/view", summary="Set the heatmap modality of the 2D and 3D views")
 def set_view(req: ViewRequest, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
     """Every page and the 3D view colour the patches by ``modality`` from the next frame."""
-    if req.modality not in HEAT_MODALITIES:
-        raise UnknownNameError("heatmap modality", req.modality, HEAT_MODALITIES)
-    with state.lock:
-        state.heat_modality = req.modality
-        if state.scene_view is not None and hasattr(state.scene_view, "set_modality"):
-            state.scene_view.set_modality(req.modality)
+    state.set_heat_modality(req.modality)
     return {"modality": req.modality}
