@@ -277,10 +277,10 @@ def test_stream_sends_at_least_20_messages_a_second(client: TestClient) -> None:
         first = ws.receive_json()
         t0 = time.monotonic()
         n = 0
-        while time.monotonic() - t0 < 1.0:
+        while time.monotonic() - t0 < 2.0:
             msg = ws.receive_json()
             n += 1
-    assert n >= 20
+    assert n >= 40  # 25 Hz by deadlines; 20 Hz is the floor the issue asks for
     assert {"probs", "commands", "safety", "frames", "revs"} <= set(first)
     assert msg["seq"] > first["seq"]
 

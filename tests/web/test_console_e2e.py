@@ -187,8 +187,16 @@ class Flow:
         def poked() -> int | None:
             return ((self.last()["injecting"] or {}).get("right") or {}).get("poke")
 
-        _until(lambda: poked() is not None, 20, "the click to poke a cell")
-        hit = poked()
+        seen: list[int] = []  # a poke ends on its own: keep the cell as first seen
+
+        def saw_poke() -> bool:
+            p = poked()
+            if p is not None:
+                seen.append(p)
+            return p is not None
+
+        _until(saw_poke, 20, "the click to poke a cell")
+        hit = seen[0]
         t_poke = self.state.loop.view().seq
         self.shot("01c-poke-3d")
         near = float(np.linalg.norm(centres[hit] - centres[cell]))

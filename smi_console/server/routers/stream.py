@@ -10,6 +10,8 @@ from smi_console.server.auth import token_ok
 
 router = APIRouter(tags=["stream"])
 
+MAX_LAG_S = 0.2  # how far behind its clock the stream catches up (sends without waiting)
+
 
 @router.websocket("/api/stream")
 async def stream(ws: WebSocket) -> None:
@@ -20,6 +22,8 @@ async def stream(ws: WebSocket) -> None:
         return
     await ws.accept()
     period = 1.0 / state.config.stream_hz
+    clock = asyncio.get_running_loop().time
+    due = clock()
     last = ""
     try:
         while True:
@@ -27,6 +31,9 @@ async def stream(ws: WebSocket) -> None:
             if text != last:
                 await ws.send_text(text)
                 last = text
-            await asyncio.sleep(period)
+            # deadlines, not sleeps: the time spent encoding and sending is not added to
+            # every period; a lag beyond MAX_LAG_S (a starved event loop) is forgiven
+            due = max(due + period, clock() - MAX_LAG_S)
+            await asyncio.sleep(max(0.0, due - clock()))
     except (WebSocketDisconnect, RuntimeError, ConnectionError):
         return
