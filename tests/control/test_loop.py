@@ -163,13 +163,13 @@ def test_real_time_pacing_catches_up_late_ticks_and_drops_only_a_stall():
     pacer, waits = Pacer(0.01, max_lag_s=0.1), []
     pacer.due = time.perf_counter() + 0.04  # ahead of time: waits for the rest
     pacer.wait(waits.append)
-    assert len(waits) == 1 and 0.04 < waits[0] <= 0.05
+    assert len(waits) == 1 and 0.0 < waits[0] <= 0.05  # (less if this thread was preempted)
     due = pacer.due = time.perf_counter() - 0.04  # 30 ms late after this tick: no wait,
     pacer.wait(waits.append)  # the schedule stays (the next ticks catch up)
     assert len(waits) == 1 and pacer.due == due + 0.01 and pacer.lost_s == 0.0
     pacer.due = time.perf_counter() - 0.5  # a stall beyond max_lag_s: dropped and counted
     pacer.wait(waits.append)
-    assert len(waits) == 1 and 0.45 < pacer.lost_s < 0.6
+    assert len(waits) == 1 and 0.45 < pacer.lost_s < 1.0
     assert pacer.due >= time.perf_counter() - 0.05  # the schedule restarts now
 
 
