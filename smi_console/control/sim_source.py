@@ -5,8 +5,9 @@ for the right patch, its mirror image for the left), and :class:`SimSource` play
 injected motions with them, one 10 ms frame at a time, while the robot drives around: each
 frame the hand program (smi_console.sim.motions) is evaluated in the patch frame, mirrored
 for the left patch, placed at the *current* pose of the patch mount (the operator walks
-with the robot), and its pressing depth is closed on the measured pad force, as the
-dataset generator does. Between injections a hand is parked away from the robot.
+with the robot) in the patch's rest frame (its surface, not the mount under the foam;
+the sag of the soft support is ignored, as the generator ignores it), and its pressing
+depth is closed on the measured pad force with the generator's force loop. Between injections a hand is parked away from the robot.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from smi_console.sim import names
 from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
 from smi_console.sim.motions import HandCommand, get_motion, mirror_command, poke
 from smi_console.sim.operators import OPERATOR_NAMES, MotionParams, get_operator
+from smi_console.sim.performer import ForceLoop
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
 from smi_console.skin.frame import SIDES, Side
 from smi_console.skin.layout import patch_layout
@@ -29,9 +31,7 @@ from smi_console.skin.layout import patch_layout
 from .commands import Inject, Poke, StopInject
 
 PARK = {"left": np.array([0.0, 1.5, 2.0]), "right": np.array([0.0, -1.5, 2.0])}
-FORCE_GAIN = 0.012  # depth rate per newton of force error (m / (N s)), as the generator
-MAX_DEPTH = 0.05  # the target never goes deeper than this below the surface (m)
-RELEASE = 0.85  # per-frame decay of the depth while a program holds no force
+FORCE_LOOP = ForceLoop()  # the generator's: depth rate, deepest target, release decay
 POKE_S = 0.6  # length of a poke (s)
 POKE_N = 3.0  # fingertip force of a poke (N)
 
@@ -92,6 +92,7 @@ class SimSource:
             s: mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, names.patch_mount(s))
             for s in self.sides
         }
+        self._rest = {s: self._rest_offset(s) for s in self.sides}
         self._rng = np.random.default_rng(seed)
         self._play: dict[str, _Play | None] = dict.fromkeys(self.sides)
         self._touch = np.zeros(2)
@@ -139,10 +140,24 @@ class SimSource:
             self._release(side)
 
     # -- per tick ----------------------------------------------------------------------
+    def _rest_offset(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """The patch frame at rest (support unloaded) in the mount's frame."""
+        m = self.scene.model
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)  # qpos0: the support at rest
+        b = self._mount[side]
+        site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, names.patch_site(side))
+        rot_m = d.xmat[b].reshape(3, 3)
+        pos = rot_m.T @ (d.site_xpos[site] - d.xpos[b])
+        return pos, rot_m.T @ d.site_xmat[site].reshape(3, 3)
+
     def _mount_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """World pose of the patch's rest frame now (it moves with the robot)."""
         b = self._mount[side]
         d = self.scene.data
-        return d.xpos[b].copy(), d.xmat[b].reshape(3, 3).copy()
+        rot_m = d.xmat[b].reshape(3, 3)
+        off_pos, off_rot = self._rest[side]
+        return d.xpos[b] + rot_m @ off_pos, rot_m @ off_rot
 
     def _world(self, side: str, cmd: HandCommand) -> tuple[np.ndarray, np.ndarray, HandCommand]:
         if side == "left":
@@ -169,9 +184,10 @@ class SimSource:
             cmd = play.program(t - play.start, play.params)
             if cmd.force is not None:
                 err = cmd.force - force
-                play.depth = float(np.clip(play.depth + FORCE_GAIN * err * 0.01, -0.01, MAX_DEPTH))
+                depth = play.depth + FORCE_LOOP.gain * err * 0.01
+                play.depth = float(np.clip(depth, -0.01, FORCE_LOOP.max_depth))
             else:
-                play.depth *= RELEASE
+                play.depth *= FORCE_LOOP.release
             shifted = cmd.pos - np.array([0.0, 0.0, play.depth])
             pos, quat, local = self._world(side, cmd._replace(pos=shifted))
             self.hands[side].set_target(data, pos, quat)

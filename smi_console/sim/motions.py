@@ -115,12 +115,15 @@ TORQUE_TILT_DEG = 7.0  # torque: tilt lowering the leading edge (deg)
 TORQUE_TWIST_DEG = 14.0  # torque clock/anticlock: twist about the normal (deg)
 
 
+TORQUE_ACT_S = (0.8, 0.45)  # torque: the moment or twist ramps in (start, duration) (s)
+
+
 def _torque(direction: str) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
         z = _approach(t, p, 0.004)
         press = smooth(t, 0.45, 0.3)
-        act = smooth(t, 1.0, 0.5) * p.amplitude
+        act = smooth(t, *TORQUE_ACT_S) * p.amplitude
         rot = _yaw(p)
         shift = np.zeros(3)
         if direction in TWISTS:
@@ -148,22 +151,30 @@ def _grab_posture(close: float) -> Posture:
     """Open hand (0) to fingertips on the upper cells and thumb tip on the lower ones (1)."""
     flex = _OPEN_FLEX + close * (_GRIP_FLEX - _OPEN_FLEX)
     curl = _OPEN_CURL + close * (_GRIP_CURL - _OPEN_CURL)
-    return Posture(flex, curl, 1.8 + 0.4 * close)
+    return Posture(flex, curl, 1.8 + 0.2 * close)
 
 
 GRAB_SHIFT_M = 0.015  # grab: how far the gripping hand tries to move the patch (m)
 GRAB_TILT_DEG = 10.0  # grab: tilt toward the named direction (deg)
 GRAB_TWIST_DEG = 18.0  # grab clock/anticlock: twist about the normal (deg)
-_GRAB_Y = -0.0135  # palm centre: fingertips and thumb tip then land ~47 mm above/below the centre
-_GRAB_Z = 0.040  # palm height while gripping (just inside the proximity range)
+_GRAB_Y = -0.022  # palm centre: fingertips and thumb tip then land ~47 mm above/below the centre
+_GRAB_Z = 0.045  # palm height while gripping (just inside the proximity range)
+
+
+GRAB_CLOSE_S = (0.0, 0.3)  # grab: the fingers pre-shape the grip (start, duration) (s)
+GRAB_ACT_S = (0.75, 0.45)  # grab: the pull or twist ramps in (start, duration) (s)
+GRAB_APPROACH_S = 0.5  # grab: the palm descends to its gripping height (s)
+GRAB_START_Z = 0.08  # grab: the palm descends from at least this height (m), so the
+# pre-shaped fingertips come down onto the cells instead of hooking the plate's rim
 
 
 def _grab(direction: str) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
-        z = _approach(t, p, _GRAB_Z, 0.4)
-        close = smooth(t, 0.35, 0.35)
-        act = smooth(t, 1.0, 0.5) * p.amplitude
+        h0 = max(p.hover, GRAB_START_Z)  # the pre-shaped fingertips clear the surface
+        z = h0 + (_GRAB_Z - h0) * smooth(t, 0.0, GRAB_APPROACH_S)
+        close = smooth(t, *GRAB_CLOSE_S)
+        act = smooth(t, *GRAB_ACT_S) * p.amplitude
         rot = _yaw(p)
         shift = np.zeros(3)
         if direction in TWISTS:
@@ -211,9 +222,10 @@ def poke(t: float, p: MotionParams) -> HandCommand:
 
 
 # Hand placement (m) that puts the pointing fingertip on the offset: measured, the most
-# pressed cell is the poked one for 21 of 22 cells (tests/control/test_poke.py).
+# pressed cell is the poked one for 15 of 15 cells on each patch (every third cell), the
+# load centroid within 2.4 mm (sd) of the cell centre (tests/control/test_poke.py).
 POKE_TIP_DX = 0.0
-POKE_TIP_DY = 0.005
+POKE_TIP_DY = -0.014
 
 
 _HEEL = Posture(np.full(5, -0.45), np.full(5, 0.05), 0.25)

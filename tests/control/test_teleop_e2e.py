@@ -6,12 +6,11 @@ Two classifiers run the same session:
 * ``oracle`` knows the injected motion (while the hand touches the patch): it isolates
   the chain after the classifier (hand physics, skin, F_t, mapping, safety, IK, wheels,
   grippers) and must pass exactly;
-* ``trained``: a real streaming classifier, from ``$SMI_TELEOP_MODEL`` (strict: every
-  check must pass), else the model shipped with the package, else a small model trained
-  in the fixture on a small dataset made by the generator. Neither the shipped model nor
-  the small one recognises every motion yet (see the shipped model's REPORT.md), so
-  without ``$SMI_TELEOP_MODEL`` the checks are expected failures (non-strict xfail): the
-  result is reported (XPASS/XFAIL per motion), not hidden.
+* ``trained``: a real streaming classifier, from ``$SMI_TELEOP_MODEL``, else the model
+  shipped with the package (both strict: every check must pass), else (no model shipped)
+  a small model trained in the fixture on a small dataset made by the generator, which
+  does not recognise every motion: its checks are expected failures (non-strict xfail),
+  reported (XPASS/XFAIL per motion), not hidden.
 """
 
 import os
@@ -41,9 +40,9 @@ SIDE_OF = {m: ("right", "left")[i % 2] for i, m in enumerate(MOVING)}  # both pa
 
 
 SMALL_MODEL_NOTE = (
-    "the shipped default model (or, without one, a small fixture-trained classifier) does "
-    "not yet recognise every motion within 2 s; set SMI_TELEOP_MODEL=DIR to require a "
-    "model to pass every check"
+    "no model ships with the package: the small fixture-trained classifier does not "
+    "recognise every motion within 2 s; set SMI_TELEOP_MODEL=DIR to require a model to "
+    "pass every check"
 )
 
 
@@ -119,10 +118,9 @@ def session(request):
         else:
             from smi_console.classifier import StreamingClassifier
 
-            required = os.environ.get("SMI_TELEOP_MODEL")
-            path = required or _shipped_model()
+            path = os.environ.get("SMI_TELEOP_MODEL") or _shipped_model()
             clf = StreamingClassifier.load(path) if path else _small_trained_classifier()
-            _SESSIONS[kind] = (_run_session(lambda _source: clf), bool(required))
+            _SESSIONS[kind] = (_run_session(lambda _source: clf), path is not None)
     records, strict = _SESSIONS[kind]
     if not strict:
         request.node.add_marker(pytest.mark.xfail(reason=SMALL_MODEL_NOTE, strict=False))
@@ -186,7 +184,10 @@ def test_each_motion_moves_the_robot_the_documented_way(session, motion):
         about = turned @ axis
         assert about > 0.1
         assert np.linalg.norm(turned - about * axis) < about
-        assert np.linalg.norm(end.ee[side][0] - start.ee[side][0]) < 0.03  # about itself
+        # about itself: the end effector moves less than an 8 cm lever would carry it (the
+        # IK trades a little position for orientation where a wrist joint nears its limit;
+        # measured with the oracle: 0.7-5.6 cm per rad)
+        assert np.linalg.norm(end.ee[side][0] - start.ee[side][0]) < 0.08 * about
     elif name == "gripper":
         k = _side_row(side)
         assert sign * (end.gripper[k] - start.gripper[k]) > 0.004

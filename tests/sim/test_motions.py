@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -108,6 +110,26 @@ def test_torque_puts_the_whole_hand_on_many_cells_and_grab_only_the_edges(runs):
         loaded = _cells(runs[slug][150:]).any(axis=0)
         assert loaded[y > 0.02].any() and loaded[y < -0.02].any(), slug  # fingers and thumb
         assert not loaded[np.abs(y) < 0.015].any(), slug  # palm off the patch
+
+
+def test_grab_fingertips_come_down_on_the_cells_whatever_the_hover_height():
+    """The pre-shaped grip descends from above the fingertips' reach, so the fingers load
+    cells of the upper half (not the plate's rim, which no load cell feels) for nearly
+    every operator and draw (the earlier program, closing while landing: 15 of 24)."""
+    y = patch_layout("right").centres[:, 1]
+    loaded = 0
+    for name in ("alice", "bruno", "chen", "dana"):
+        op = get_operator(name)
+        performer = Performer(performer_scene(SceneConfig(), op.hand), "right")
+        for k, slug in enumerate(GRAB_CLASSES):
+            rng = np.random.default_rng(7 + k)
+            params = op.draw(rng)
+            if k % 2:
+                params = replace(params, hover=0.025)  # the lowest hover an operator draws
+            f = performer.perform(Schedule(slug, params), rng, steps=200)
+            f = f.reshape(200, 43, 7)[150:, :, :3].sum(axis=2).mean(axis=0) * FORCE_RANGE_N
+            loaded += f[y > 0.02].sum() > 1.0  # N on the upper cells
+    assert loaded >= 20, f"{loaded} of 24 grabs load the upper cells"
 
 
 def test_touch_strokes_toward_the_named_edge_with_one_fingertip(runs):
