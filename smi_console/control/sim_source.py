@@ -126,7 +126,7 @@ class SimSource:
         self._play[side] = play
         cmd = play.program(0.0, play.params)
         pos, quat, cmd = self._world(side, cmd)
-        lift = self._mount_pose(side)[1] @ np.array([0.0, 0.0, 0.01])
+        lift = self._patch_frame(side)[1] @ np.array([0.0, 0.0, 0.01])
         self.hands[side].place(self.scene.data, pos + lift, quat, cmd.posture)
 
     def _release(self, side: str) -> None:
@@ -151,7 +151,7 @@ class SimSource:
         pos = rot_m.T @ (d.site_xpos[site] - d.xpos[b])
         return pos, rot_m.T @ d.site_xmat[site].reshape(3, 3)
 
-    def _mount_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+    def _patch_frame(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         """World pose of the patch's rest frame now (it moves with the robot)."""
         b = self._mount[side]
         d = self.scene.data
@@ -162,7 +162,7 @@ class SimSource:
     def _world(self, side: str, cmd: HandCommand) -> tuple[np.ndarray, np.ndarray, HandCommand]:
         if side == "left":
             cmd = mirror_command(cmd)
-        pos, rot = self._mount_pose(side)
+        pos, rot = self._patch_frame(side)
         q_mount, q = np.empty(4), np.empty(4)
         mujoco.mju_mat2Quat(q_mount, rot.reshape(-1))
         mujoco.mju_mulQuat(q, q_mount, _quat(cmd.rotvec))
