@@ -4,10 +4,11 @@
 for the right patch, its mirror image for the left), and :class:`SimSource` plays
 injected motions with them, one 10 ms frame at a time, while the robot drives around: each
 frame the hand program (smi_console.sim.motions) is evaluated in the patch frame, mirrored
-for the left patch, placed at the *current* pose of the patch mount (the operator walks
-with the robot) in the patch's rest frame (its surface, not the mount under the foam;
-the sag of the soft support is ignored, as the generator ignores it), and its pressing
-depth is closed on the measured pad force with the generator's force loop. Between injections a hand is parked away from the robot.
+for the left patch, and placed in the patch's rest frame (its surface, not the mount under
+the foam; the sag of the soft support is ignored, as the generator ignores it) carried by
+the *current* pose of the patch mount (the operator walks with the robot); its pressing
+depth is closed on the measured pad force with the generator's force loop. Between
+injections a hand is parked away from the robot.
 """
 
 from __future__ import annotations

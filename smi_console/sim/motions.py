@@ -103,9 +103,13 @@ def _yaw(p: MotionParams, extra: float = 0.0) -> np.ndarray:
     return np.array([0.0, 0.0, p.yaw + extra])
 
 
-def _approach(t: float, p: MotionParams, land: float, duration: float = 0.45) -> float:
-    """Height while descending from the hover height to ``land`` over ``duration``."""
-    return p.hover + (land - p.hover) * smooth(t, 0.0, duration)
+def _approach(
+    t: float, p: MotionParams, land: float, duration: float = 0.45, lowest_start: float = 0.0
+) -> float:
+    """Height while descending from the hover height (or ``lowest_start``, if higher) to
+    ``land`` over ``duration``."""
+    h0 = max(p.hover, lowest_start)
+    return h0 + (land - h0) * smooth(t, 0.0, duration)
 
 
 _FLAT = Posture(np.full(5, 0.02), np.zeros(5), 0.1)  # fingers lie flat, pressing lightly
@@ -171,8 +175,7 @@ GRAB_START_Z = 0.08  # grab: the palm descends from at least this height (m), so
 def _grab(direction: str) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
-        h0 = max(p.hover, GRAB_START_Z)  # the pre-shaped fingertips clear the surface
-        z = h0 + (_GRAB_Z - h0) * smooth(t, 0.0, GRAB_APPROACH_S)
+        z = _approach(t, p, _GRAB_Z, GRAB_APPROACH_S, lowest_start=GRAB_START_Z)
         close = smooth(t, *GRAB_CLOSE_S)
         act = smooth(t, *GRAB_ACT_S) * p.amplitude
         rot = _yaw(p)
