@@ -9,10 +9,11 @@ where ``p`` is the classifier output averaged over the last ``window`` 100 Hz st
 equal weights, and ``F_t`` the magnitude of the patch's pseudo-force averaged over the same
 steps. ``F_max_i`` (``force_cap``, optional, default none) is the top of the force range
 of the motions that drive command ``i``, for which its gain ``k_i`` is calibrated: a
-harder press speeds that command no further, and a motion of another, much harder kind
-(a push at 50 N) cannot turn the classifier's residual probability of a light motion (a
-grab at 2 N) into a full-speed command. A per-command deadzone and saturation follow. Commands are produced at
-``rate_hz`` (20 Hz by default: one command per 5 frames).
+harder press speeds that command no further, and a motion of another, harder kind (a
+push, F_t ~ 20 N) cannot turn the classifier's residual probability of a lighter one (a
+grab, 6-14 N; measured F_t in ``mapping.toml``) into a full-speed command. A per-command
+deadzone and saturation follow. Commands are produced at ``rate_hz`` (20 Hz by default:
+one command per 5 frames).
 
 The gains, deadzones, saturations and the class-to-command table live in
 ``mapping.toml`` beside this module (documented there); :meth:`MappingConfig.load` reads it

@@ -161,7 +161,8 @@ def _grab_posture(close: float) -> Posture:
 GRAB_SHIFT_M = 0.015  # grab: how far the gripping hand tries to move the patch (m)
 GRAB_TILT_DEG = 10.0  # grab: tilt toward the named direction (deg)
 GRAB_TWIST_DEG = 18.0  # grab clock/anticlock: twist about the normal (deg)
-_GRAB_Y = -0.022  # palm centre: fingertips and thumb tip then land ~47 mm above/below the centre
+_GRAB_Y = -0.022  # palm centre: fingertips then land on the upper cells, the thumb tip on
+# the lower ones (tests/sim/test_motions.py)
 _GRAB_Z = 0.045  # palm height while gripping (just inside the proximity range)
 
 
