@@ -35,6 +35,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="share of trajectories that start mid-way through another motion (trick 2; "
         "default 1, as the paper); the others start from rest, the hand away",
     )
+    p.add_argument(
+        "--prior-seconds",
+        default=None,
+        metavar="MIN-MAX",
+        help="how long the prior motion runs before the operator changes to the target, "
+        "drawn uniformly in MIN-MAX seconds for every operator (default: each operator's "
+        "own onset, 0-0.2 s, the paper's protocol; e.g. 0.2-1.5 for the earlier long prior)",
+    )
     p.add_argument("--seed", type=int, default=0, help="master seed (same seed, same data)")
     p.add_argument(
         "--workers", type=int, default=min(2, os.cpu_count() or 1), help="worker processes"
@@ -45,7 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from smi_console.classes import parse_classes
-    from smi_console.data.generate import GenerateConfig, generate_dataset
+    from smi_console.data.generate import GenerateConfig, generate_dataset, parse_seconds_range
     from smi_console.sim.operators import parse_operators
 
     config = GenerateConfig(
@@ -56,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         workers=args.workers,
         prior_probability=args.prior_probability,
+        prior_seconds=parse_seconds_range(args.prior_seconds),
     )
     summary = generate_dataset(config, args.out, progress=not args.no_progress)
     print(f"wrote {summary} to {args.out}")

@@ -2,13 +2,14 @@
 
 :func:`build_teleop_scene` builds the robot scene with one hand per patch (a right hand
 for the right patch, its mirror image for the left), and :class:`SimSource` plays
-injected motions with them, one 10 ms frame at a time, while the robot drives around: each
-frame the hand program (smi_console.sim.motions) is evaluated in the patch frame, mirrored
-for the left patch, and placed in the patch's rest frame (its surface, not the mount under
-the foam; the sag of the soft support is ignored, as the generator ignores it) carried by
-the *current* pose of the patch mount (the operator walks with the robot); its pressing
-depth is closed on the measured pad force with the generator's force loop. Between
-injections a hand is parked away from the robot.
+injected motions with them, one 10 ms frame at a time, while the robot drives around.
+Each injection is a :class:`~smi_console.sim.performance.Performance`, the generator's
+own: the same program, tremor and force loop, mirrored for the left patch by the same
+:func:`~smi_console.sim.performance.to_world`. Only the patch frame differs: the patch's
+rest frame (its surface, not the mount under the foam; settled under gravity, the sag
+under the hand ignored, as in the generator) carried by the *current* pose of the patch mount
+(the operator walks with the robot). Between injections a hand is parked away from the
+robot.
 """
 
 from __future__ import annotations
@@ -22,17 +23,17 @@ import numpy as np
 from smi_console.errors import check_choice
 from smi_console.sim import names
 from smi_console.sim.hand import Hand, HandProfile, Posture, attach_hand
-from smi_console.sim.motions import HandCommand, get_motion, mirror_command, poke
+from smi_console.sim.motions import get_motion
 from smi_console.sim.operators import OPERATOR_NAMES, MotionParams, get_operator
-from smi_console.sim.performer import ForceLoop
+from smi_console.sim.performance import FRAME_S, Performance, Schedule, to_world
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
+from smi_console.sim.supports import settle_supports
 from smi_console.skin.frame import SIDES, Side
 from smi_console.skin.layout import patch_layout
 
 from .commands import Inject, Poke, StopInject
 
 PARK = {"left": np.array([0.0, 1.5, 2.0]), "right": np.array([0.0, -1.5, 2.0])}
-FORCE_LOOP = ForceLoop()  # the generator's: depth rate, deepest target, release decay
 POKE_S = 0.6  # length of a poke (s)
 POKE_N = 3.0  # fingertip force of a poke (N)
 
@@ -53,28 +54,15 @@ def build_teleop_scene(
     return Scene(config, spec)
 
 
-def _quat(rotvec: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(rotvec))
-    q = np.array([1.0, 0.0, 0.0, 0.0])
-    if angle > 1e-12:
-        mujoco.mju_axisAngle2Quat(q, rotvec / angle, angle)
-    return q
-
-
 @dataclass
 class _Play:
     """One motion being played on one patch."""
 
     motion: str
-    params: MotionParams
+    performance: Performance
     start: float  # loop time at which it started (s)
     end: float  # loop time at which the hand is released (inf: hold)
-    depth: float = 0.0
     cell: int | None = None  # the poked cell, for a poke
-
-    @property
-    def program(self) -> Any:
-        return poke if self.cell is not None else get_motion(self.motion).program
 
 
 class SimSource:
@@ -113,20 +101,35 @@ class SimSource:
             end = float("inf") if intent.hold else t + float(intent.duration_s)
             for side in intent.sides:
                 check_choice("patch side", side, self.sides)
-                self._start(side, _Play(intent.motion, params, t, end))
+            for side in intent.sides:
+                self.play(side, Schedule(intent.motion, params), self._rng, t, end)
             return True
         if isinstance(intent, Poke):
             check_choice("patch side", intent.side, self.sides)
             centre = patch_layout("right").centres[int(intent.cell)]  # canonical frame
             params = MotionParams(force=POKE_N, offset=(float(centre[0]), float(centre[1])))
-            self._start(intent.side, _Play("poke", params, t, t + POKE_S, cell=int(intent.cell)))
+            schedule = Schedule("poke", params)
+            self.play(intent.side, schedule, self._rng, t, t + POKE_S, cell=int(intent.cell))
             return True
         return False
 
-    def _start(self, side: str, play: _Play) -> None:
-        self._play[side] = play
-        cmd = play.program(0.0, play.params)
-        pos, quat, cmd = self._world(side, cmd)
+    def play(
+        self,
+        side: Side,
+        schedule: Schedule,
+        rng: np.random.Generator,
+        t: float,
+        end: float = float("inf"),
+        *,
+        cell: int | None = None,
+    ) -> None:
+        """Start performing ``schedule`` on ``side``'s patch at loop time ``t``, until
+        ``end`` (the generator's :class:`~smi_console.sim.performance.Performance`, its
+        tremor drawn from ``rng``)."""
+        check_choice("patch side", side, self.sides)
+        perf = Performance(schedule, rng)
+        self._play[side] = _Play(schedule.target, perf, t, end, cell)
+        pos, quat, cmd = to_world(side, self._patch_frame(side), perf.start(0))
         lift = self._patch_frame(side)[1] @ np.array([0.0, 0.0, 0.01])
         self.hands[side].place(self.scene.data, pos + lift, quat, cmd.posture)
 
@@ -142,10 +145,14 @@ class SimSource:
 
     # -- per tick ----------------------------------------------------------------------
     def _rest_offset(self, side: str) -> tuple[np.ndarray, np.ndarray]:
-        """The patch frame at rest (support unloaded) in the mount's frame."""
+        """The patch frame at rest in the mount's frame: where the generator's performer
+        takes it, after a reset (the support settled under gravity, no hand load)."""
         m = self.scene.model
         d = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d)  # qpos0: the support at rest
+        home = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, names.HOME_KEY)
+        if home >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, home)
+        settle_supports(m, d, self.sides)
         b = self._mount[side]
         site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, names.patch_site(side))
         rot_m = d.xmat[b].reshape(3, 3)
@@ -160,15 +167,6 @@ class SimSource:
         off_pos, off_rot = self._rest[side]
         return d.xpos[b] + rot_m @ off_pos, rot_m @ off_rot
 
-    def _world(self, side: str, cmd: HandCommand) -> tuple[np.ndarray, np.ndarray, HandCommand]:
-        if side == "left":
-            cmd = mirror_command(cmd)
-        pos, rot = self._patch_frame(side)
-        q_mount, q = np.empty(4), np.empty(4)
-        mujoco.mju_mat2Quat(q_mount, rot.reshape(-1))
-        mujoco.mju_mulQuat(q, q_mount, _quat(cmd.rotvec))
-        return pos + rot @ cmd.pos, q, cmd
-
     def begin(self, t: float) -> None:
         """Move each hand for the frame starting at loop time ``t``."""
         data = self.scene.data
@@ -182,15 +180,9 @@ class SimSource:
             if t >= play.end:
                 self._release(side)
                 continue
-            cmd = play.program(t - play.start, play.params)
-            if cmd.force is not None:
-                err = cmd.force - force
-                depth = play.depth + FORCE_LOOP.gain * err * 0.01
-                play.depth = float(np.clip(depth, -0.01, FORCE_LOOP.max_depth))
-            else:
-                play.depth *= FORCE_LOOP.release
-            shifted = cmd.pos - np.array([0.0, 0.0, play.depth])
-            pos, quat, local = self._world(side, cmd._replace(pos=shifted))
+            frame = int(round((t - play.start) / FRAME_S))
+            cmd = play.performance.step(frame, force)
+            pos, quat, local = to_world(side, self._patch_frame(side), cmd)
             self.hands[side].set_target(data, pos, quat)
             self.hands[side].set_posture(data, local.posture)
 

@@ -6,8 +6,13 @@ Every trajectory is ``T = 375`` frames at 100 Hz of one patch, with one label:
   patch geometry (bench scenes with ``side="left"``/``"right"``), each stored in the
   mirrored cell order its readout produces, so one classifier serves both patches.
 * **Trick 2** (start mid-motion): a trajectory starts in the middle of a randomly chosen
-  *other* motion, then the target motion is performed; the label is the target, and the
-  metadata keeps ``onset_step`` and ``prior_label``.
+  *other* motion, from which the operator goes straight into the target motion (paper,
+  section II-D); the label is the target. By default the prior lasts the operator's
+  onset, 0-0.2 s (:attr:`~smi_console.sim.operators.Operator.onset`);
+  ``GenerateConfig.prior_seconds`` gives every operator a longer one instead. The
+  metadata keeps ``onset_step`` (the operator leaves the prior), ``action_step`` (the
+  target's distinguishing action begins; see
+  :attr:`~smi_console.sim.performance.Schedule.action_frame`) and ``prior_label``.
 
 Each trajectory has its own seed derived from ``(seed, job index)``
 (:class:`numpy.random.SeedSequence`), and workers rebuild nothing that depends on which
@@ -50,6 +55,8 @@ class GenerateConfig:
         sides: patch geometries, used in turn within each class (trick 1).
         prior_probability: share of trajectories that start mid-way through another
             motion (trick 2); the paper does it for all.
+        prior_seconds: ``(min, max)`` seconds the prior runs before the onset, for every
+            operator; ``None`` = each operator's own onset range (the default protocol).
         seed: master seed.
         workers: worker processes (1 = run in this process).
         timestep: physics step (s).
@@ -63,6 +70,7 @@ class GenerateConfig:
     operators: tuple[str, ...] = ("alice", "bruno", "chen", "dana")
     sides: tuple[Side, ...] = SIDES
     prior_probability: float = 1.0
+    prior_seconds: tuple[float, float] | None = None
     seed: int = 0
     workers: int = 2
     timestep: float = 0.001
@@ -86,6 +94,13 @@ class GenerateConfig:
             )
         if not 0.0 <= self.prior_probability <= 1.0:
             raise ConfigError("prior_probability must lie in [0, 1]")
+        if self.prior_seconds is not None:
+            lo, hi = self.prior_seconds
+            if not 0.0 <= lo <= hi <= self.steps / 100.0:
+                raise ConfigError(
+                    f"prior_seconds must be (min, max) with 0 <= min <= max <= "
+                    f"{self.steps / 100.0:g} s, got {self.prior_seconds}"
+                )
         if self.workers < 1 or self.steps < 1 or self.warmup < 0:
             raise ConfigError("workers and steps must be >= 1, warmup >= 0")
 
@@ -98,6 +113,25 @@ class GenerateConfig:
             return {c: PAPER_TOTAL // len(CLASS_SLUGS) for c in self.classes}
         base, extra = divmod(PAPER_TOTAL, n)
         return {c: base + (i < extra) for i, c in enumerate(self.classes)}
+
+
+def parse_seconds_range(spec: str | None) -> tuple[float, float] | None:
+    """``"0.2-1.5"`` → ``(0.2, 1.5)``; ``None`` stays ``None``; a bad spec says the form."""
+    if spec is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in spec.split("-"))
+    except ValueError:
+        raise ConfigError(f"expected MIN-MAX seconds such as 0.2-1.5, got {spec!r}") from None
+    return (lo, hi)
+
+
+# Seconds the hand takes to blend from the prior's contact into the target's posture
+# (assumptions, docs/motions.md): sliding into another motion of the same grip (a torque
+# into another torque: the hand stays flat, only the moment changes) is quick; a change of
+# grip (a flat hand becoming a grip, a fingertip, a hook) re-shapes the hand.
+SAME_GRIP_S = (0.1, 0.15)
+REGRIP_S = (0.2, 0.3)
 
 
 @dataclass(frozen=True)
@@ -198,13 +232,19 @@ def _simulate(
     op = get_operator(job.operator)
     params = op.draw(rng)
     prior, prior_params, prior_start, onset = None, None, 0.0, 0
+    same_grip = False
     if rng.uniform() < config.prior_probability:
         others = [c for c in CLASS_SLUGS if c != job.label]
         prior = others[int(rng.integers(len(others)))]
         prior_params = op.draw(rng)
         prior_start = float(rng.uniform(*get_motion(prior).middle))
-        onset = min(op.onset_steps(rng), config.steps - 1)
-    transition = float(rng.uniform(0.2, 0.4))
+        if config.prior_seconds is None:
+            onset = op.onset_steps(rng)
+        else:
+            onset = int(round(rng.uniform(*config.prior_seconds) * 100))
+        onset = min(onset, config.steps - 1)
+        same_grip = get_motion(prior).grip == get_motion(job.label).grip
+    transition = float(rng.uniform(*(SAME_GRIP_S if same_grip else REGRIP_S)))
     noise_seed = int(rng.integers(2**31))
     schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
     performer.scene.reset(seed=noise_seed)
@@ -217,6 +257,7 @@ def _simulate(
         source="sim",
         seed=seed,
         onset_step=onset if prior else 0,
+        action_step=min(schedule.action_frame, config.steps - 1),
         prior_label=prior,
         tags=("trick2",) if prior else (),
         params={

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -53,6 +53,9 @@ class HandCommand(NamedTuple):
 
 
 Program = Callable[[float, MotionParams], HandCommand]
+# How the hand meets the patch: a change of grip between two motions needs the hand to
+# re-shape (and lift a little); the same grip only slides.
+Grip = Literal["flat", "grip", "point", "heel", "hook", "none"]
 
 
 @dataclass(frozen=True)
@@ -64,13 +67,24 @@ class Motion:
         program: the hand program.
         middle: ``(t0, t1)`` program times during which the motion is in full swing; a
             trick-2 trajectory that starts "in the middle" of it starts in this window.
+        land: program time (s, at speed 1) at which the hand, coming from its hover
+            height, lands and the distinguishing action begins (the moment, the pull, the
+            push ramp, the first stroke, the drag). A motion entered from another contact
+            motion (trick 2) is entered at this time, so it acts from the first frame.
+        grip: how the hand meets the patch (see :data:`Grip`).
         contact: whether the motion touches the patch once in full swing.
     """
 
     slug: str
     program: Program
     middle: tuple[float, float]
+    land: float
+    grip: Grip
     contact: bool = True
+
+    def land_s(self, params: MotionParams) -> float:
+        """Seconds from the program's start to the landing for a trial (speed applied)."""
+        return self.land / params.speed
 
 
 def smooth(t: float, t0: float, duration: float) -> float:
@@ -119,14 +133,20 @@ TORQUE_TILT_DEG = 7.0  # torque: tilt lowering the leading edge (deg)
 TORQUE_TWIST_DEG = 14.0  # torque clock/anticlock: twist about the normal (deg)
 
 
-TORQUE_ACT_S = (0.8, 0.45)  # torque: the moment or twist ramps in (start, duration) (s)
+TORQUE_LAND_S = 0.45  # torque: the flat hand lands (end of its approach) (s)
+# The moment or twist ramps in from the landing (start, duration) (s): a person puts the
+# hand on and twists. The 0.3 s rise is an assumption, of the order of the time a
+# voluntary force takes to reach its plateau (a few hundred ms).
+TORQUE_ACT_S = (TORQUE_LAND_S, 0.3)
+TORQUE_PRESS_S = (0.35, 0.2)  # torque: the force loop's target rises as the palm meets
+# the surface (start, duration) (s)
 
 
 def _torque(direction: str) -> Program:
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
-        z = _approach(t, p, 0.004)
-        press = smooth(t, 0.45, 0.3)
+        z = _approach(t, p, 0.004, TORQUE_LAND_S)
+        press = smooth(t, *TORQUE_PRESS_S)
         act = smooth(t, *TORQUE_ACT_S) * p.amplitude
         rot = _yaw(p)
         shift = np.zeros(3)
@@ -167,8 +187,10 @@ _GRAB_Z = 0.045  # palm height while gripping (just inside the proximity range)
 
 
 GRAB_CLOSE_S = (0.0, 0.3)  # grab: the fingers pre-shape the grip (start, duration) (s)
-GRAB_ACT_S = (0.75, 0.45)  # grab: the pull or twist ramps in (start, duration) (s)
-GRAB_APPROACH_S = 0.5  # grab: the palm descends to its gripping height (s)
+GRAB_APPROACH_S = 0.5  # grab: the palm descends to its gripping height: the grip lands (s)
+# The pull or twist ramps in from the landing (start, duration) (s); the 0.3 s rise is the
+# same assumption as the torque's.
+GRAB_ACT_S = (GRAB_APPROACH_S, 0.3)
 GRAB_START_Z = 0.08  # grab: the palm descends from at least this height (m), so the
 # pre-shaped fingertips come down onto the cells instead of hooking the plate's rim
 
@@ -194,6 +216,9 @@ def _grab(direction: str) -> Program:
 
 _POINT = Posture(np.array([0.75, 1.3, 1.3, 1.3, 0.7]), np.array([0.15, 1.4, 1.4, 1.4, 0.9]), 0.5)
 _INDEX_X = 0.034  # hand-frame x of the index finger of an average hand (thumb side = -x)
+TOUCH_PERIOD_S = 1.15  # touch: one stroke, lift and return (s)
+_TOUCH_DOWN_S = 0.35  # touch: the fingertip starts its first descent (s)
+TOUCH_LAND_S = _TOUCH_DOWN_S + 0.15  # the fingertip lands and its first stroke begins (s)
 
 
 def _touch(toward: float) -> Program:
@@ -201,11 +226,14 @@ def _touch(toward: float) -> Program:
 
     def program(t: float, p: MotionParams) -> HandCommand:
         t = t * p.speed
-        period = 1.15
-        _, u = divmod(max(t - 0.35, 0.0), period)
+        period = TOUCH_PERIOD_S
+        _, u = divmod(max(t - _TOUCH_DOWN_S, 0.0), period)
         stroke = smooth(u, 0.15, 0.6)  # on the surface from 0.15 to 0.75 of each period
         down = smooth(u, 0.0, 0.15) * (1.0 - smooth(u, 0.8, 0.2))
-        z = 0.045 + 0.02 * (1.0 - down) if t > 0.35 else p.hover + 0.02
+        if t > _TOUCH_DOWN_S:
+            z = 0.045 + 0.02 * (1.0 - down)
+        else:  # from the hover height to just above the surface
+            z = p.hover + 0.02 + (0.045 - p.hover) * smooth(t, 0.0, _TOUCH_DOWN_S)
         x = _INDEX_X + toward * (0.004 + 0.055 * stroke * p.amplitude)
         force = 2.0 * np.sqrt(p.force / 12.0) if down > 0.95 else None
         pos = _base(p, x, -0.075, z)
@@ -232,19 +260,24 @@ POKE_TIP_DX = 0.0
 POKE_TIP_DY = -0.014
 
 
+PUSH_LAND_S = 0.45  # push: the heel lands and the force ramp begins (s)
 _HEEL = Posture(np.full(5, -0.45), np.full(5, 0.05), 0.25)
 
 
 def _push(t: float, p: MotionParams) -> HandCommand:
     """Heel of the palm pressed into the patch with a rising force, fingers lifted."""
     t = t * p.speed
-    z = _approach(t, p, 0.003)
-    grow = 0.25 + 0.75 * smooth(t, 0.5, 1.6)
-    force = 1.6 * p.force * grow if t > 0.45 else None
+    z = _approach(t, p, 0.003, PUSH_LAND_S)
+    grow = 0.25 + 0.75 * smooth(t, PUSH_LAND_S, 1.6)  # the ramp starts as the heel lands
+    force = 1.6 * p.force * grow if t > PUSH_LAND_S - 0.05 else None
     tilt = np.array([np.deg2rad(9.0), 0.0, 0.0])  # heel (-y end) lower than the knuckles
     return HandCommand(_base(p, 0.0, 0.01, z), _yaw(p) + tilt, _HEEL, force)
 
 
+PULL_PERIOD_S = 1.3  # pull: hook, drag, release (s)
+_PULL_START_S = 0.3  # pull: the fingertips start hooking (s)
+_PULL_DRAG_U = 0.2  # pull: the drag starts this far into each cycle, as the hook lands (s)
+PULL_LAND_S = _PULL_START_S + _PULL_DRAG_U
 _HOOK = Posture(
     np.concatenate([_GRIP_FLEX[:4], [-0.3]]), np.concatenate([_GRIP_CURL[:4], [0.0]]), 0.2
 )
@@ -257,12 +290,14 @@ def _pull(t: float, p: MotionParams) -> HandCommand:
     backs away from the patch while dragging.
     """
     t = t * p.speed
-    period = 1.3
-    _, u = divmod(max(t - 0.3, 0.0), period)
+    _, u = divmod(max(t - _PULL_START_S, 0.0), PULL_PERIOD_S)
     hook = smooth(u, 0.0, 0.25) * (1.0 - smooth(u, 1.0, 0.25))
-    drag = smooth(u, 0.3, 0.7) * p.amplitude
+    drag = smooth(u, _PULL_DRAG_U, 0.7) * p.amplitude  # drags as soon as the hook holds
     depth = 0.004 * np.sqrt(p.force / 12.0)  # pressing harder = holding the hand lower
-    z = _GRAB_Z - depth + 0.02 * (1.0 - hook) + 0.008 * drag if t > 0.3 else p.hover + 0.02
+    if t > _PULL_START_S:
+        z = _GRAB_Z - depth + 0.02 * (1.0 - hook) + 0.008 * drag
+    else:  # from the hover height to the hooking height
+        z = p.hover + 0.02 + (_GRAB_Z - p.hover) * smooth(t, 0.0, _PULL_START_S)
     pos = _edge_base(p, -0.019 - 0.03 * drag, z)
     return HandCommand(pos, _yaw(p), _HOOK, None)
 
@@ -285,13 +320,13 @@ def _no_touch(t: float, p: MotionParams) -> HandCommand:
 def _registry() -> dict[str, Motion]:
     out: dict[str, Motion] = {}
     for d in (*DIRECTIONS, *TWISTS):
-        out[f"torque-{d}"] = Motion(f"torque-{d}", _torque(d), (1.4, 2.6))
-        out[f"grab-{d}"] = Motion(f"grab-{d}", _grab(d), (1.4, 2.6))
-    out["touch-outside"] = Motion("touch-outside", _touch(1.0), (0.7, 2.5))
-    out["touch-inside"] = Motion("touch-inside", _touch(-1.0), (0.7, 2.5))
-    out["push"] = Motion("push", _push, (1.2, 2.6))
-    out["pull"] = Motion("pull", _pull, (0.8, 2.4))
-    out["no-touch"] = Motion("no-touch", _no_touch, (0.5, 2.5), contact=False)
+        out[f"torque-{d}"] = Motion(f"torque-{d}", _torque(d), (1.0, 2.6), TORQUE_LAND_S, "flat")
+        out[f"grab-{d}"] = Motion(f"grab-{d}", _grab(d), (1.0, 2.6), GRAB_APPROACH_S, "grip")
+    for slug, toward in (("touch-outside", 1.0), ("touch-inside", -1.0)):
+        out[slug] = Motion(slug, _touch(toward), (0.7, 2.5), TOUCH_LAND_S, "point")
+    out["push"] = Motion("push", _push, (1.0, 2.6), PUSH_LAND_S, "heel")
+    out["pull"] = Motion("pull", _pull, (0.8, 2.4), PULL_LAND_S, "hook")
+    out["no-touch"] = Motion("no-touch", _no_touch, (0.5, 2.5), 0.0, "none", contact=False)
     return {slug: out[slug] for slug in CLASS_SLUGS}
 
 

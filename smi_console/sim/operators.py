@@ -53,7 +53,11 @@ class Operator:
         force: mean pressing force (N).
         force_spread: relative spread of the force between trials.
         speed: mean speed factor (> 1 is faster than nominal).
-        onset: ``(min, max)`` seconds the prior motion runs before the target starts (trick 2).
+        onset: ``(min, max)`` seconds the prior motion runs before the operator changes to
+            the target (trick 2). The paper counts every step of its trajectories and
+            reaches over 95 %, so prior, change and recognition fit in about 5 % of 375
+            steps: the onsets of the built-in operators lie in 0-0.2 s (an assumption per
+            person: who reacts sooner or later to the cue).
         offset: ``(2,)`` habitual hand placement on the patch (m, canonical frame).
         placement_spread: trial-to-trial placement scatter (m, per axis).
         yaw: habitual hand rotation about the normal (rad).
@@ -66,7 +70,7 @@ class Operator:
     force: float = 12.0
     force_spread: float = 0.2
     speed: float = 1.0
-    onset: tuple[float, float] = (0.3, 1.2)
+    onset: tuple[float, float] = (0.0, 0.15)
     offset: tuple[float, float] = (0.0, 0.0)
     placement_spread: float = 0.006
     yaw: float = 0.0
@@ -101,7 +105,7 @@ class Operator:
 OPERATORS: dict[str, Operator] = {
     op.name: op
     for op in (
-        Operator("alice", force=12.0, speed=1.0, onset=(0.3, 1.2)),
+        Operator("alice", force=12.0, speed=1.0, onset=(0.0, 0.15)),
         Operator(
             "bruno",
             hand=HandProfile(
@@ -116,7 +120,7 @@ OPERATORS: dict[str, Operator] = {
             ),
             force=18.0,
             speed=0.85,
-            onset=(0.5, 1.5),
+            onset=(0.05, 0.2),
             offset=(0.006, -0.004),
             amplitude=1.2,
             tremor=0.0003,
@@ -135,7 +139,7 @@ OPERATORS: dict[str, Operator] = {
             ),
             force=8.0,
             speed=1.25,
-            onset=(0.2, 0.8),
+            onset=(0.0, 0.1),
             offset=(-0.005, 0.006),
             yaw=0.08,
             amplitude=0.85,
@@ -153,7 +157,7 @@ OPERATORS: dict[str, Operator] = {
             ),
             force=14.0,
             speed=1.1,
-            onset=(0.4, 1.0),
+            onset=(0.03, 0.18),
             offset=(0.002, 0.008),
             yaw=-0.1,
             amplitude=1.0,

@@ -3,13 +3,15 @@
 import numpy as np
 import pytest
 
+from smi_console.classes import CLASS_SLUGS
 from smi_console.control.commands import Inject
 from smi_console.control.loop import TeleopLoop
-from smi_console.control.sim_source import SimSource, build_teleop_scene
-from smi_console.sim.operators import get_operator
+from smi_console.control.sim_source import SimSource, build_teleop_scene, hand_name
+from smi_console.sim.hand import Hand
+from smi_console.sim.operators import MotionParams, get_operator
 from smi_console.sim.performer import Performer, Schedule, performer_scene
 from smi_console.sim.scene import SceneConfig
-from smi_console.skin.frame import N_CELLS
+from smi_console.skin.frame import N_CELLS, SIDES
 
 pytestmark = pytest.mark.slow
 
@@ -54,3 +56,65 @@ def test_a_live_touch_presses_like_a_generated_one():
     gen_f, gen_cells = np.median(generated, axis=0)
     assert live_cells <= 2 and gen_cells <= 2
     assert 0.5 < live_f / gen_f < 1.6, (live, generated)
+
+
+def _record_targets(hand) -> list:
+    """Wrap ``hand.set_target`` so every mocap target it sets is kept (pos + quat)."""
+    seen, set_target = [], hand.set_target
+
+    def record(data, pos, quat):
+        seen.append(np.r_[pos, quat])
+        set_target(data, pos, quat)
+
+    hand.set_target = record
+    return seen
+
+
+MOTIONS_AND_POKE = [*CLASS_SLUGS, "poke"]
+
+
+@pytest.mark.parametrize(
+    "side, slug",
+    [("right", s) for s in MOTIONS_AND_POKE]
+    + [("left", s) for s in ("torque-clock", "grab-left", "pull")],
+)
+def test_an_injection_runs_the_generators_performance(side, slug):
+    """The console's path (SimSource.play, ticked as the live loop ticks it) and the
+    generator's (Performer.perform) give the same hand targets and the same frames for the
+    same schedule and seed; the only difference is that the console's patch frame rides on
+    the robot's mount, which settles by ~1e-7 m, and contact physics amplifies that later."""
+    op = get_operator("alice")
+    scene = build_teleop_scene(hand=op.hand, seed=0)
+    params = op.draw(np.random.default_rng(3))
+    if slug == "poke":
+        params = MotionParams(force=3.0, offset=(0.0, 0.01))
+    steps, spf = 100, scene.config.steps_per_frame
+
+    scene.reset(seed=11)
+    performer = Performer(scene, side, hand=Hand(scene.model, hand_name(side)))
+    targets_gen = _record_targets(performer.hand)
+    generated = performer.perform(Schedule(slug, params), np.random.default_rng(7), steps, warmup=0)
+
+    scene.reset(seed=11)
+    source = SimSource(scene)
+    targets_live = _record_targets(source.hands[side])
+    source.play(side, Schedule(slug, params), np.random.default_rng(7), scene.time)
+    live = []
+    for _ in range(steps):
+        source.begin(scene.time)
+        scene.step(spf)
+        live.append(source.read(scene.time)[SIDES.index(side)])
+    live = np.asarray(live)
+
+    # Over the first 0.1 s both hands follow the same targets and the patches report the
+    # same frames (to 1e-8 m before a contact, within 1 mm once the force loop closes on
+    # contact forces that the mount's tiny motion perturbs); contact chaos then amplifies
+    # that, so the whole run is compared by its total force.
+    first = 10
+    np.testing.assert_allclose(
+        np.asarray(targets_live)[:first], np.asarray(targets_gen)[:first], atol=1e-3
+    )  # m and quaternion units
+    diff = np.abs(live[:first] - generated[:first])  # of full scale
+    assert np.percentile(diff, 99) < 0.01  # a proximity ray grazing a fingertip may flip
+    force = [f.reshape(steps, N_CELLS, 7)[:, :, :3].sum() for f in (generated, live)]
+    assert abs(force[1] - force[0]) <= 0.2 * max(force[0], 1.0)
