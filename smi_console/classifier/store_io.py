@@ -25,6 +25,9 @@ class SplitArrays:
         ids: store id of each row.
         val_idx: rows that are validation trajectories.
         onsets: ``meta.onset_step`` of each row (``None`` if unknown).
+        action_steps: ``meta.action_step`` of each row (``None`` if unknown). Pass both
+            to :func:`~smi_console.classifier.evaluate.compute_metrics`: it falls back on
+            the onset where the action step is unknown.
         classes: the label order of ``y``.
         data_hash: the store's content hash of these ids.
     """
@@ -34,6 +37,7 @@ class SplitArrays:
     ids: list[int]
     val_idx: np.ndarray
     onsets: list[int | None]
+    action_steps: list[int | None]
     classes: tuple[str, ...]
     data_hash: str
 
@@ -75,13 +79,19 @@ def load_split(
         ids=[r.id for r in arrays.records],
         val_idx=val_idx,
         onsets=[r.meta.onset_step for r in arrays.records],
+        action_steps=[r.meta.action_step for r in arrays.records],
         classes=classes,
         data_hash=store.data_hash(ids),
     )
 
 
 def write_evaluation(out_dir: str | Path, metrics: Metrics) -> dict[str, Path]:
-    """Write ``metrics.json``, ``confusion.json`` and ``confusion.png`` into ``out_dir``."""
+    """Write the evaluation files into ``out_dir``.
+
+    ``metrics.json`` (:meth:`Metrics.summary`), ``confusion.json`` / ``confusion.png``
+    (every valid step) and ``confusion_last.json`` / ``confusion_last.png`` (each
+    trajectory's last step).
+    """
     from smi_console.classifier.checkpoint import write_json
 
     out = Path(out_dir)
@@ -90,16 +100,23 @@ def write_evaluation(out_dir: str | Path, metrics: Metrics) -> dict[str, Path]:
         "metrics": out / "metrics.json",
         "confusion_json": out / "confusion.json",
         "confusion_png": out / "confusion.png",
+        "confusion_last_json": out / "confusion_last.json",
+        "confusion_last_png": out / "confusion_last.png",
     }
     write_json(paths["metrics"], metrics.summary())
-    write_json(
-        paths["confusion_json"],
-        {
-            "classes": metrics.classes,
-            "rows": "true",
-            "columns": "predicted",
-            "counts": metrics.confusion,
-        },
-    )
-    confusion_png(metrics.confusion, metrics.classes, paths["confusion_png"])
+    for name, counts, steps in (
+        ("confusion", metrics.confusion, "every valid step"),
+        ("confusion_last", metrics.confusion_last, "the last step of each trajectory"),
+    ):
+        write_json(
+            paths[f"{name}_json"],
+            {
+                "classes": metrics.classes,
+                "rows": "true",
+                "columns": "predicted",
+                "steps": steps,
+                "counts": counts,
+            },
+        )
+        confusion_png(counts, metrics.classes, paths[f"{name}_png"])
     return paths

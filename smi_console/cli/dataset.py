@@ -16,6 +16,10 @@ _ACTIONS = (
     ("list", "one line per trajectory (filters optional)"),
     ("check", "verify integrity (every row's signals and hashes, no orphans, schema)"),
     ("plot", "one representative trajectory per class as a heatmap strip"),
+    (
+        "separability",
+        "how well a window of each trajectory separates the classes (a ridge check, not ours)",
+    ),
     ("export", "write the whole dataset to one portable .npz file"),
     ("import", "create a store from an exported .npz file"),
     ("relabel", "give a trajectory another class (undoable)"),
@@ -51,6 +55,20 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parsers["list"].add_argument("--deleted", action="store_true", help="include deleted ones")
     parsers["check"].add_argument("--json", action="store_true", help="print JSON")
     parsers["plot"].add_argument("--out", required=True, help="output .png")
+    sep = parsers["separability"]
+    sep.add_argument(
+        "--from",
+        dest="anchor",
+        choices=("action", "onset", "start", "end"),
+        default="action",
+        help="where each window starts: the target's action_step (default), its onset, step 0, "
+        "or the last steps",
+    )
+    sep.add_argument(
+        "--seconds", type=float, nargs="+", default=[0.3], help="window length(s) in s"
+    )
+    sep.add_argument("--folds", type=int, default=5, help="cross-validation folds")
+    sep.add_argument("--json", action="store_true", help="print JSON")
     parsers["export"].add_argument("--out", required=True, help="output .npz")
     parsers["export"].add_argument(
         "--no-deleted", action="store_true", help="leave soft-deleted trajectories out"
@@ -76,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if action == "check":
         return _check(args)
-    readonly = action in ("info", "list", "plot", "export")
+    readonly = action in ("info", "list", "plot", "export", "separability")
     with Store.open(args.dir, readonly=readonly) as store:
         if action == "info":
             from smi_console.data.info import dataset_info, format_info
@@ -87,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
             _list(store, args)
         elif action == "plot":
             _plot(store, args.out)
+        elif action == "separability":
+            _separability(store, args)
         elif action == "export":
             from smi_console.data.portable import export_dataset
 
@@ -146,6 +166,36 @@ def _list(store: Store, args: argparse.Namespace) -> None:
             f"{r.id:>6} {m.label:<17} {m.side:<5} {m.support:<9} {m.operator:<12} "
             f"{m.source:<8} {','.join(m.tags)}{flag}"
         )
+
+
+def _separability(store: Store, args: argparse.Namespace) -> None:
+    from smi_console.classes import CLASS_SLUGS
+    from smi_console.data.separability import separability
+
+    arrays = store.arrays()
+    actions = [r.meta.action_step for r in arrays.records]
+    onsets = [r.meta.onset_step for r in arrays.records]
+    results = [
+        separability(
+            arrays.X,
+            arrays.y,
+            CLASS_SLUGS,
+            actions,
+            onsets,
+            anchor=args.anchor,
+            seconds=s,
+            folds=args.folds,
+        )  # fmt: skip
+        for s in args.seconds
+    ]
+    if args.json:
+        print(json.dumps([r.to_dict() for r in results], indent=2))
+        return
+    unknown = sum(a is None for a in actions)
+    if args.anchor == "action" and unknown:
+        print(f"note: {unknown} trajectories have no action_step (their onset or step 0 is used)")
+    for r in results:
+        print(r)
 
 
 def _plot(store: Store, out: str) -> None:

@@ -5,12 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from smi_console.classifier.evaluate import Metrics
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "evaluate",
-        help="ACC (eq. 11), per-class ACC, confusion matrix and reaction time of a model",
+        help="ACC (eq. 11) beside its ceiling, ACC after the action, last-step ACC, "
+        "confusion matrices and reaction time of a model",
         description="Evaluate a model directory on a store. By default on the validation "
         "split the model was trained with (same seed and fraction).",
     )
@@ -42,25 +47,45 @@ def run(args: argparse.Namespace) -> int:
     with Store.open(args.data, readonly=True) as store:
         data = load_split(store, info.classes, seed=seed, val_fraction=fraction, part=args.split)
     seqs = load_sequences_for(info, data.x, data.y)
-    metrics = evaluate_model(model, seqs, info.classes, data.onsets)
+    metrics = evaluate_model(model, seqs, info.classes, data.action_steps, onsets=data.onsets)
     out = Path(args.out) if args.out else Path(args.model) / "evaluation"
     paths = write_evaluation(out, metrics)
     if args.json:
-        print(
-            json.dumps(
-                {**metrics.to_dict(), "data_hash": data.data_hash, "split": args.split}, indent=2
-            )
-        )
+        doc = {**metrics.to_dict(), "data_hash": data.data_hash, "split": args.split}
+        print(json.dumps(doc, indent=2))
         return 0
-    print(f"{args.split} split: {metrics.n_trajectories} trajectories, {metrics.n_steps} steps")
-    print(f"ACC (eq. 11)        {metrics.acc:.4f}")
-    print(f"ACC at last step    {metrics.acc_last:.4f}")
-    if metrics.reaction_median is not None:
-        print(
-            f"reaction (steps)    median {metrics.reaction_median:.0f}, "
-            f"p90 {metrics.reaction_p90:.0f} ({metrics.settled}/{metrics.with_onset} settle)"
-        )
-    for slug, acc in metrics.per_class_acc.items():
-        print(f"  {slug:<18} {acc:.4f}")
-    print(f"confusion matrix: {paths['confusion_png']}")
+    print("\n".join(report_lines(metrics, args.split)))
+    print(f"confusion matrices: {paths['confusion_png']}, {paths['confusion_last_png']}")
     return 0
+
+
+def report_lines(metrics: Metrics, split: str) -> list[str]:
+    """The text report: each ACC beside the ceiling the data allow, then per class."""
+    from smi_console.skin.frame import RATE_HZ
+
+    m = metrics
+
+    def steps(v: float | None) -> str:
+        return "n/a" if v is None else f"{v / RATE_HZ:.2f} s ({v:.0f} steps)"
+
+    lines = [
+        f"{split} split: {m.n_trajectories} trajectories, {m.n_steps} steps "
+        f"({m.n_steps_after_action} at or after the action)",
+        f"{'ACC (eq. 11)':<32}{m.acc:.4f}",
+        f"{'ceiling (steps after action)':<32}{m.ceiling:.4f}",
+        f"{'ACC after action':<32}{m.acc_after_action:.4f}",
+        f"{'ACC at last step':<32}{m.acc_last:.4f}",
+        f"{'reaction from action, median':<32}{steps(m.reaction_median)}",
+        f"{'reaction from action, p90':<32}{steps(m.reaction_p90)}",
+        f"{'settled on the label':<32}{m.settled}/{m.with_action}",
+    ]
+    unknown = m.n_trajectories - m.with_action
+    if m.action_from_onset or unknown:
+        lines.append(
+            f"action step unknown: {m.action_from_onset} counted from the onset, "
+            f"{unknown} from step 0 (every step reachable)"
+        )
+    lines.append(f"  {'class':<18} {'ACC':>7} {'ceiling':>8}")
+    for slug, acc in m.per_class_acc.items():
+        lines.append(f"  {slug:<18} {acc:>7.4f} {m.per_class_ceiling[slug]:>8.4f}")
+    return lines

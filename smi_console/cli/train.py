@@ -92,7 +92,13 @@ def run(args: argparse.Namespace) -> int:
         from smi_console.classifier.trainer import load_sequences_for
 
         seqs = load_sequences_for(result.info, data.x[val], data.y[val])
-        metrics = evaluate_model(result.model, seqs, classes, [data.onsets[i] for i in val])
+        metrics = evaluate_model(
+            result.model,
+            seqs,
+            classes,
+            [data.action_steps[i] for i in val],
+            onsets=[data.onsets[i] for i in val],
+        )
         write_evaluation(args.out, metrics)
         update_metrics(args.out, {"validation": metrics.to_dict()})
     summary = {

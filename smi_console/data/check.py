@@ -13,7 +13,7 @@ import numpy as np
 from smi_console.classes import CLASS_SLUGS
 from smi_console.data.codec import decode, signal_hash
 from smi_console.data.meta import PATCH_SIDES, SOURCES, SUPPORTS
-from smi_console.data.schema import DB_COMPANIONS, SCHEMA_VERSION
+from smi_console.data.schema import DB_COMPANIONS, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION
 from smi_console.errors import SmiError
 
 _MAX_LISTED = 50  # problems listed in full; the rest are counted
@@ -25,7 +25,8 @@ class CheckReport:
 
     Attributes:
         ok: no problem found.
-        schema_version: the store's schema version.
+        schema_version: the store's schema version (an older one is migrated by the
+            store's next write).
         n_trajectories: rows in the store, deleted ones included.
         n_deleted: soft-deleted rows.
         n_signals_verified: signal blobs decoded and matched against their SHA-256.
@@ -43,8 +44,11 @@ class CheckReport:
 
     def __str__(self) -> str:
         head = "ok" if self.ok else f"{len(self.problems)} problem(s)"
+        version = f"schema v{self.schema_version}"
+        if OLDEST_SCHEMA_VERSION <= self.schema_version < SCHEMA_VERSION:
+            version += f" (becomes v{SCHEMA_VERSION} on the next write)"
         lines = [
-            f"{head}: schema v{self.schema_version}, {self.n_trajectories} trajectories "
+            f"{head}: {version}, {self.n_trajectories} trajectories "
             f"({self.n_deleted} deleted), {self.n_signals_verified} signal blobs verified "
             f"in {self.seconds:.2f} s"
         ]
@@ -64,7 +68,7 @@ def check_store(conn: sqlite3.Connection, directory: Path) -> CheckReport:
             n_rows, n_deleted = conn.execute(
                 "SELECT COUNT(*), COALESCE(SUM(deleted), 0) FROM trajectories"
             ).fetchone()
-            _check_rows(conn, problems)
+            _check_rows(conn, problems, version)
             n_ok = _check_signals(conn, problems)
         finally:
             conn.execute("COMMIT")
@@ -94,12 +98,14 @@ def _check_structure(conn: sqlite3.Connection, problems: list[str]) -> int:
     )
     info = dict(conn.execute("SELECT key, value FROM info"))
     version = int(info.get("schema_version", -1))
-    if version != SCHEMA_VERSION:
-        problems.append(f"schema version {version}, expected {SCHEMA_VERSION}")
+    if not OLDEST_SCHEMA_VERSION <= version <= SCHEMA_VERSION:
+        problems.append(
+            f"schema version {version}, expected {OLDEST_SCHEMA_VERSION} to {SCHEMA_VERSION}"
+        )
     return version
 
 
-def _check_rows(conn: sqlite3.Connection, problems: list[str]) -> None:
+def _check_rows(conn: sqlite3.Connection, problems: list[str], version: int) -> None:
     domains = {"label": CLASS_SLUGS, "side": PATCH_SIDES, "support": SUPPORTS, "source": SOURCES}
     for column, valid in domains.items():
         for tid, value in conn.execute(f"SELECT id, {column} FROM trajectories"):
@@ -108,6 +114,12 @@ def _check_rows(conn: sqlite3.Connection, problems: list[str]) -> None:
     for tid, prior in conn.execute("SELECT id, prior_label FROM trajectories"):
         if prior is not None and prior not in CLASS_SLUGS:
             problems.append(f"trajectory {tid}: invalid prior_label {prior!r}")
+    for column in ("onset_step", "action_step") if version >= 2 else ("onset_step",):
+        q = conn.execute(
+            f"SELECT id, {column} FROM trajectories WHERE {column} IS NOT NULL "
+            f"AND (typeof({column}) != 'integer' OR {column} < 0)"
+        )
+        problems.extend(f"trajectory {t}: invalid {column} {v!r}" for t, v in q)
     for tid, params in conn.execute("SELECT id, params FROM trajectories"):
         try:
             json.loads(params)

@@ -2,7 +2,8 @@
 
 :class:`StoreConnection` is the base of :class:`smi_console.data.store.Store`; it owns
 the SQLite connection and hands out read and write transactions, serialised by a lock
-so one store object can be shared by threads.
+so one store object can be shared by threads. A store of an older schema version is
+read as it is and migrated by its first write transaction (see ``schema.MIGRATIONS``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,15 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Self
 
-from smi_console.data.schema import FORMAT_NAME, INFO_KEYS, SCHEMA_VERSION, translate
+from smi_console.data.schema import (
+    FORMAT_NAME,
+    INFO_KEYS,
+    OLDEST_SCHEMA_VERSION,
+    SCHEMA_VERSION,
+    migrate,
+    stored_version,
+    translate,
+)
 from smi_console.errors import CorruptFileError, SchemaVersionError, StoreError
 
 
@@ -43,13 +52,7 @@ class StoreConnection:
             raise CorruptFileError(
                 f"{path}: schema version {info['schema_version']!r} is not a number"
             ) from None
-        if version != SCHEMA_VERSION:
-            newer = version > SCHEMA_VERSION
-            raise SchemaVersionError(
-                f"{path} has schema version {version} ({'newer' if newer else 'older'}); "
-                f"this smi-console reads version {SCHEMA_VERSION} only"
-                + (": upgrade smi-console" if newer else "")
-            )
+        _check_version(path, version)
         return info
 
     def close(self) -> None:
@@ -77,6 +80,11 @@ class StoreConnection:
     def readonly(self) -> bool:
         """Whether writes are refused."""
         return self._readonly
+
+    @property
+    def schema_version(self) -> int:
+        """The store's schema version when opened, or :data:`SCHEMA_VERSION` once written."""
+        return int(self._info["schema_version"])
 
     @property
     def steps(self) -> int | None:
@@ -124,13 +132,36 @@ class StoreConnection:
             try:
                 conn.execute("BEGIN IMMEDIATE")
                 try:
+                    upgraded = self._migrate(conn)
                     yield conn
                 except BaseException:
                     if conn.in_transaction:
                         conn.execute("ROLLBACK")
                     raise
                 conn.execute("COMMIT")
+                if upgraded:
+                    self._info["schema_version"] = str(SCHEMA_VERSION)
             except sqlite3.Error as exc:
                 if conn.in_transaction:
                     conn.execute("ROLLBACK")
                 raise translate(exc, f"{what} {self._path}") from None
+
+    def _migrate(self, conn: sqlite3.Connection) -> bool:
+        """Migrate an older store inside the write transaction; ``True`` if it was older."""
+        if self.schema_version == SCHEMA_VERSION:
+            return False
+        version = stored_version(conn)  # another process may have migrated it since opening
+        _check_version(self._path, version)
+        if version < SCHEMA_VERSION:
+            migrate(conn, version)
+        return True
+
+
+def _check_version(path: Path, version: int) -> None:
+    if not OLDEST_SCHEMA_VERSION <= version <= SCHEMA_VERSION:
+        newer = version > SCHEMA_VERSION
+        raise SchemaVersionError(
+            f"{path} has schema version {version} ({'newer' if newer else 'older'}); "
+            f"this smi-console reads versions {OLDEST_SCHEMA_VERSION} to {SCHEMA_VERSION}"
+            + (": upgrade smi-console" if newer else "")
+        )

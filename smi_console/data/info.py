@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from smi_console.data.schema import DB_COMPANIONS, SCHEMA_VERSION
+from smi_console.data.schema import DB_COMPANIONS
 from smi_console.data.store import COUNT_BY, Store
 from smi_console.skin.frame import FRAME_WIDTH, MODALITIES, modality_columns
 
@@ -27,7 +27,7 @@ def dataset_info(store: Store, *, ranges: bool = True) -> dict[str, Any]:
     steps = sorted({r.steps for r in recs})
     info: dict[str, Any] = {
         "path": str(store.path),
-        "schema_version": SCHEMA_VERSION,
+        "schema_version": store.schema_version,
         "n_trajectories": len(recs),
         "n_deleted": len(store.records(include_deleted=True)) - len(recs),
         "shape": [

@@ -29,6 +29,10 @@ class TrajectoryMeta:
         source: ``sim`` (generated), ``recorded`` (from the console), ``imported``.
         seed: generator seed that reproduces it, ``None`` if not generated.
         onset_step: step at which the target motion starts (trick 2), if known.
+        action_step: step at which the target's distinguishing action begins (the
+            torque's moment, the grab's pull, the push ramp, the first stroke, the drag;
+            the onset for no-touch), if known. Steps from here on are the ones a perfect
+            classifier can get right: the data's accuracy ceiling is their share.
         prior_label: the motion in progress at the start of the trajectory, if known.
         tags: free-form tags.
         params: JSON-serialisable generator parameters (force level, placement, ...).
@@ -42,6 +46,7 @@ class TrajectoryMeta:
     source: Source = "sim"
     seed: int | None = None
     onset_step: int | None = None
+    action_step: int | None = None
     prior_label: str | None = None
     tags: tuple[str, ...] = ()
     params: dict[str, Any] = field(default_factory=dict)

@@ -35,13 +35,16 @@ from smi_console.data.codec import DTYPE
 from smi_console.data.meta import TrajectoryMeta
 from smi_console.data.queries import insert, prepare, read_signals, select_records
 from smi_console.data.records import TrajectoryRecord
-from smi_console.data.schema import SCHEMA_VERSION, fsync
+from smi_console.data.schema import fsync
 from smi_console.data.store import Store
 from smi_console.errors import CorruptFileError, SchemaVersionError, SmiError, StoreError
 from smi_console.skin.frame import FRAME_WIDTH
 
 FILE_FORMAT = "smi-console-dataset"
-FILE_VERSION = 1  # bump when the file layout changes; importers refuse newer versions
+# Bump when the file layout changes; importers refuse newer versions. An optional new
+# trajectory key is not a layout change: ``action_step`` came without a bump, since
+# files without it import as None and older importers ignore keys they do not know.
+FILE_VERSION = 1
 _READ_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, EOFError, OSError, ValueError)
 
 
@@ -158,7 +161,7 @@ def _metadata(store: Store, recs: list[TrajectoryRecord]) -> dict[str, Any]:
     return {
         "format": FILE_FORMAT,
         "format_version": FILE_VERSION,
-        "store_schema_version": SCHEMA_VERSION,
+        "store_schema_version": store.schema_version,
         "exported": time.time(),
         "classes": list(CLASS_SLUGS),
         "frame_width": FRAME_WIDTH,
@@ -173,6 +176,7 @@ def _metadata(store: Store, recs: list[TrajectoryRecord]) -> dict[str, Any]:
                 "source": r.meta.source,
                 "seed": r.meta.seed,
                 "onset_step": r.meta.onset_step,
+                "action_step": r.meta.action_step,
                 "prior_label": r.meta.prior_label,
                 "tags": list(r.meta.tags),
                 "params": r.meta.params,
@@ -276,6 +280,7 @@ def _record(entry: Any, file: Path, index: int, mark_imported: bool) -> Trajecto
             source="imported" if mark_imported else entry["source"],
             seed=entry["seed"],
             onset_step=entry["onset_step"],
+            action_step=entry.get("action_step"),  # absent in files from before it
             prior_label=entry["prior_label"],
             tags=tuple(entry["tags"]),
             params=dict(entry["params"]),

@@ -10,24 +10,33 @@ import numpy as np
 
 from smi_console.data.codec import decode, encode, signal_hash
 from smi_console.data.meta import TrajectoryMeta
-from smi_console.data.records import RECORD_COLUMNS, TrajectoryRecord, meta_values, record_from_row
+from smi_console.data.records import (
+    COLUMN_NAMES,
+    RECORD_COLUMNS,
+    RECORD_COLUMNS_V1,
+    TrajectoryRecord,
+    meta_values,
+    record_from_row,
+)
+from smi_console.data.schema import stored_version
 from smi_console.errors import CorruptFileError, ShapeError, StoreError, UnknownNameError
 from smi_console.skin.frame import FRAME_WIDTH, validate_frames
 
 _INSERT = (
-    "INSERT INTO trajectories (id, label, side, support, operator, source, seed, onset_step, "
-    "prior_label, params, created, deleted, steps, width, signal_sha256) "
-    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
+    f"INSERT INTO trajectories ({RECORD_COLUMNS}) VALUES ({', '.join('?' * len(COLUMN_NAMES))})"
 )
 
 
 def select_records(
     conn: sqlite3.Connection, clause: str = "", args: tuple = ()
 ) -> list[TrajectoryRecord]:
-    """Records of the rows matching ``clause`` (e.g. ``"WHERE deleted = 0"``), in id order."""
-    rows = conn.execute(
-        f"SELECT {RECORD_COLUMNS} FROM trajectories {clause} ORDER BY id", args
-    ).fetchall()
+    """Records of the rows matching ``clause`` (e.g. ``"WHERE deleted = 0"``), in id order.
+
+    The version is read in the caller's snapshot, so a store another process migrated
+    while this one had it open is read with its new column.
+    """
+    columns = RECORD_COLUMNS_V1 if stored_version(conn) == 1 else RECORD_COLUMNS
+    rows = conn.execute(f"SELECT {columns} FROM trajectories {clause} ORDER BY id", args).fetchall()
     if len(rows) == 1:
         q = conn.execute(
             "SELECT trajectory_id, tag FROM tags WHERE trajectory_id = ? ORDER BY rowid",

@@ -12,10 +12,17 @@ import numpy as np
 from smi_console.data.meta import TrajectoryMeta
 from smi_console.errors import StoreError
 
-# Column order of ``trajectories`` as read by :func:`record_from_row`.
-RECORD_COLUMNS = (
-    "id, label, side, support, operator, source, seed, onset_step, prior_label, params, "
-    "created, deleted, steps, width, signal_sha256"
+# Columns of ``trajectories`` in the order :func:`record_from_row` reads them (and
+# :func:`meta_values` gives label..created).
+COLUMN_NAMES = (
+    "id", "label", "side", "support", "operator", "source", "seed", "onset_step",
+    "action_step", "prior_label", "params", "created", "deleted", "steps", "width",
+    "signal_sha256",
+)  # fmt: skip
+RECORD_COLUMNS = ", ".join(COLUMN_NAMES)
+# The same for a schema v1 store, which has no action_step column: it reads as NULL.
+RECORD_COLUMNS_V1 = ", ".join(
+    "NULL AS action_step" if c == "action_step" else c for c in COLUMN_NAMES
 )
 
 
@@ -96,8 +103,8 @@ def params_json(params: dict[str, Any]) -> str:
 def meta_values(meta: TrajectoryMeta) -> tuple[Any, ...]:
     """Validate the parts of ``meta`` TrajectoryMeta does not check, and return row values.
 
-    Order: label, side, support, operator, source, seed, onset_step, prior_label,
-    params, created.
+    Order: label, side, support, operator, source, seed, onset_step, action_step,
+    prior_label, params, created.
     """
     if not isinstance(meta, TrajectoryMeta):
         raise StoreError(f"meta must be a TrajectoryMeta, got {type(meta).__name__}")
@@ -108,11 +115,8 @@ def meta_values(meta: TrajectoryMeta) -> tuple[Any, ...]:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
             raise StoreError(f"meta.seed must be an integer or None, got {seed!r}")
         seed = str(int(seed))
-    onset = meta.onset_step
-    if onset is not None:
-        if isinstance(onset, bool) or not isinstance(onset, (int, np.integer)) or onset < 0:
-            raise StoreError(f"meta.onset_step must be a step index >= 0 or None, got {onset!r}")
-        onset = int(onset)
+    onset = _step_index("onset_step", meta.onset_step)
+    action = _step_index("action_step", meta.action_step)
     created = float(meta.created)
     if not math.isfinite(created):
         raise StoreError(f"meta.created must be a finite time, got {meta.created!r}")
@@ -126,10 +130,19 @@ def meta_values(meta: TrajectoryMeta) -> tuple[Any, ...]:
         meta.source,
         seed,
         onset,
+        action,
         meta.prior_label,
         params_json(meta.params),
         created,
     )
+
+
+def _step_index(name: str, value: object) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise StoreError(f"meta.{name} must be a step index >= 0 or None, got {value!r}")
+    return int(value)
 
 
 def check_tag(tag: object) -> str:
@@ -143,9 +156,9 @@ def check_tag(tag: object) -> str:
 
 
 def record_from_row(row: tuple[Any, ...], tags: tuple[str, ...]) -> TrajectoryRecord:
-    """Build a record from a row selected with :data:`RECORD_COLUMNS`."""
-    (tid, label, side, support, operator, source, seed, onset, prior, params, created,
-     deleted, steps, _width, sha) = row  # fmt: skip
+    """Build a record from a row selected with :data:`RECORD_COLUMNS` (or ``_V1``)."""
+    (tid, label, side, support, operator, source, seed, onset, action, prior, params,
+     created, deleted, steps, _width, sha) = row  # fmt: skip
     meta = TrajectoryMeta(
         label=label,
         side=side,
@@ -154,6 +167,7 @@ def record_from_row(row: tuple[Any, ...], tags: tuple[str, ...]) -> TrajectoryRe
         source=source,
         seed=None if seed is None else int(seed),
         onset_step=onset,
+        action_step=action,
         prior_label=prior,
         tags=tags,
         params=json.loads(params),

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from smi_console.errors import CorruptFileError, StoreError
 
-SCHEMA_VERSION = 1  # bump when the layout changes; readers refuse newer versions
+SCHEMA_VERSION = 2  # bump when the layout changes (and add a MIGRATIONS entry)
 FORMAT_NAME = "smi-console-store"
 DB_NAME = "store.sqlite"
 CREATING_NAME = f".{DB_NAME}.creating"  # a store being created (renamed when complete)
@@ -39,6 +39,7 @@ DDL: tuple[str, ...] = (
         source        TEXT    NOT NULL,
         seed          TEXT,
         onset_step    INTEGER,
+        action_step   INTEGER,
         prior_label   TEXT,
         params        TEXT    NOT NULL,
         created       REAL    NOT NULL,
@@ -71,6 +72,15 @@ DDL: tuple[str, ...] = (
 )
 
 INFO_KEYS: tuple[str, ...] = ("format", "schema_version", "created", "steps", "width", "codec")
+
+# MIGRATIONS[v]: the statements that take a store from schema version v to v + 1. They
+# run inside the first write transaction on an older store, so a store is migrated
+# together with that write or not at all; reading never migrates. ADD COLUMN appends
+# the column at the end of the table, so code always names its columns.
+MIGRATIONS: dict[int, tuple[str, ...]] = {
+    1: ("ALTER TABLE trajectories ADD COLUMN action_step INTEGER",),
+}
+OLDEST_SCHEMA_VERSION = min(MIGRATIONS)  # the oldest layout this code reads and migrates
 
 # SQLite primary result codes that mean "this file is damaged or not a database".
 _CORRUPT_CODES = (11, 26)  # SQLITE_CORRUPT, SQLITE_NOTADB
@@ -136,6 +146,20 @@ def initialise(directory: Path, info: dict[str, str]) -> None:
     fsync(tmp)
     os.replace(tmp, db_path(directory))
     fsync(directory)
+
+
+def stored_version(conn: sqlite3.Connection) -> int:
+    """The schema version recorded in the open transaction's snapshot of ``info``."""
+    (value,) = conn.execute("SELECT value FROM info WHERE key = 'schema_version'").fetchone()
+    return int(value)
+
+
+def migrate(conn: sqlite3.Connection, version: int) -> None:
+    """Bring a store at ``version`` up to :data:`SCHEMA_VERSION` in the caller's transaction."""
+    for v in range(version, SCHEMA_VERSION):
+        for stmt in MIGRATIONS[v]:
+            conn.execute(stmt)
+    conn.execute("UPDATE info SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),))
 
 
 def fsync(path: Path) -> None:

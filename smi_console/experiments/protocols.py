@@ -16,7 +16,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -24,6 +24,10 @@ from smi_console.classes import CLASS_SLUGS, TORQUE_CLASSES
 from smi_console.errors import UnknownNameError
 from smi_console.experiments.jobs import Job, JobResult
 from smi_console.experiments.presets import Preset
+
+if TYPE_CHECKING:
+    from smi_console.classifier.trainer import TrainResult
+    from smi_console.data.records import TrajectoryRecord
 
 ExperimentName = Literal["modality", "support", "regularizer", "operators"]
 EXPERIMENTS: tuple[ExperimentName, ...] = ("modality", "support", "regularizer", "operators")
@@ -143,6 +147,7 @@ def train_job(job: Job, out_dir: str) -> JobResult:
     reach = next((i + 1 for i, v in enumerate(val) if v >= 0.95), math.nan)
     metrics = {
         "val_acc": val[-1],
+        **_final_metrics(result, x, y, records, classes),
         "best_val_acc": max(val),
         "epochs_to_95": float(reach),
         "train_seconds": float(result.seconds),
@@ -154,3 +159,32 @@ def train_job(job: Job, out_dir: str) -> JobResult:
     }
     device = "cuda" if torch.cuda.is_available() else "cpu"
     return JobResult(job, metrics, curves, result.seconds, "", device)
+
+
+def _final_metrics(
+    result: TrainResult,
+    x: np.ndarray,
+    y: np.ndarray,
+    records: Sequence[TrajectoryRecord],
+    classes: Sequence[str],
+) -> dict[str, float]:
+    """The final model's ``ceiling``, ``acc_after_action`` and ``last_step_acc`` on the
+    validation trajectories (see :class:`~smi_console.classifier.evaluate.Metrics`)."""
+    from smi_console.classifier.evaluate import evaluate_model
+    from smi_console.classifier.trainer import load_sequences_for
+
+    idx = result.val_idx
+    if idx.size == 0:
+        return {}
+    m = evaluate_model(
+        result.model,
+        load_sequences_for(result.info, x[idx], y[idx]),
+        classes,
+        [records[i].meta.action_step for i in idx],
+        onsets=[records[i].meta.onset_step for i in idx],
+    )
+    return {
+        "ceiling": m.ceiling,
+        "acc_after_action": m.acc_after_action,
+        "last_step_acc": m.acc_last,
+    }

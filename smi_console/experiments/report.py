@@ -34,9 +34,24 @@ def curve_spread(results: Sequence[JobResult], metric: str = "val_acc") -> float
     return float(y.std(axis=0, ddof=1)[n // 2 :].mean())
 
 
+BESIDE_ACC = ("ceiling", "acc_after_action")
+"""Final metrics reported beside the ACC, as their mean over seeds: the data's ceiling of
+eq. 11 and eq. 11 over the steps at or after the action (see
+:class:`~smi_console.classifier.evaluate.Metrics`)."""
+
+
+def mean_metric(results: Sequence[JobResult], key: str) -> float | None:
+    """Mean of a final metric over ``results``; ``None`` unless every result has it."""
+    vals = [r.metrics.get(key) for r in results]
+    if not vals or any(v is None for v in vals):
+        return None
+    return float(np.mean(np.asarray(vals, dtype=float)))
+
+
 def condition_table(results: Sequence[JobResult], metric: str = "val_acc") -> list[dict[str, Any]]:
-    """Per condition: seeds, mean, std, min and max of a final metric, and the spread of
-    its curves over seeds (:func:`curve_spread`)."""
+    """Per condition: seeds, mean, std, min and max of a final metric, the spread of its
+    curves over seeds (:func:`curve_spread`), and the means of :data:`BESIDE_ACC`
+    (``None`` where a result lacks them)."""
     rows = []
     for cond, rs in by_condition(results).items():
         vals = np.array([r.metrics[metric] for r in rs], dtype=float)
@@ -49,6 +64,7 @@ def condition_table(results: Sequence[JobResult], metric: str = "val_acc") -> li
                 "min": float(vals.min()),
                 "max": float(vals.max()),
                 "curve_std": curve_spread(rs, metric),
+                **{key: mean_metric(rs, key) for key in BESIDE_ACC},
             }
         )
     return rows
@@ -77,6 +93,9 @@ def plot_curves(
         (line,) = ax.plot(x, mean, label=f"{cond} (n={len(rs)})", lw=1.8)
         ax.fill_between(x, y.min(0), y.max(0), color=line.get_color(), alpha=0.12, lw=0)
         ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.25, lw=0)
+        ceiling = mean_metric(rs, "ceiling") if curve == "val_acc" else None
+        if ceiling is not None:
+            ax.axhline(ceiling, ls=":", color=line.get_color(), lw=1.2, label=f"{cond} ceiling")
     if reference is not None:
         ax.axhline(reference, ls="--", color="k", lw=1, label=f"{reference:.0%}")
     ax.set_xlabel("epoch")
@@ -140,20 +159,20 @@ def write_summary(
         "",
         f"Final {metric} per condition (mean ± std over seeds):",
         "",
-        "| condition | seeds | mean | std | min | max | curve spread over seeds |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for row in rows:
-        lines.append(
-            f"| {row['condition']} | {row['seeds']} | {row['mean']:.4f} | {row['std']:.4f} "
-            f"| {row['min']:.4f} | {row['max']:.4f} | {row['curve_std']:.4f} |"
-        )
-    lines += [
+        *_table_lines(rows),
         "",
         "Curve spread over seeds: the std over seeds of the per-epoch curve, averaged over "
         "the last half of the epochs (how much the result depends on the seed along the "
         "way, not only at the end).",
     ]
+    if any(row["ceiling"] is not None for row in rows):
+        lines += [
+            "",
+            "Ceiling: the share of validation steps at or after each trajectory's action "
+            "step (else its onset step; every step where neither is known), the best eq. 11 "
+            "any classifier can reach on this data; ACC after action: eq. 11 over those "
+            "steps only. Both are means over seeds of the final model's values.",
+        ]
     lines += ["", *(f"![{Path(f).stem}]({Path(f).name})" for f in figures), ""]
     if notes:
         lines += [notes, ""]
@@ -170,3 +189,23 @@ def write_summary(
     path.write_text("\n".join(lines))
     (out_dir / "table.json").write_text(json.dumps({"name": name, "rows": rows}, indent=1))
     return path
+
+
+def _table_lines(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The markdown table of :func:`condition_table`'s rows, the ceiling beside the mean."""
+
+    def cell(v: float | None) -> str:
+        return "n/a" if v is None else f"{v:.4f}"
+
+    lines = [
+        "| condition | seeds | mean | ceiling | ACC after action | std | min | max "
+        "| curve spread over seeds |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        lines.append(
+            f"| {row['condition']} | {row['seeds']} | {row['mean']:.4f} "
+            f"| {cell(row['ceiling'])} | {cell(row['acc_after_action'])} | {row['std']:.4f} "
+            f"| {row['min']:.4f} | {row['max']:.4f} | {row['curve_std']:.4f} |"
+        )
+    return lines

@@ -36,6 +36,7 @@ def record_json(rec: Any) -> dict[str, Any]:
         "tags": list(m.tags),
         "seed": m.seed,
         "onset_step": m.onset_step,
+        "action_step": m.action_step,
         "prior_label": m.prior_label,
         "created": float(m.created),
         "deleted": bool(getattr(rec, "deleted", False)),

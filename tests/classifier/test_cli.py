@@ -22,6 +22,7 @@ def store_dir(tmp_path_factory):
                     side="left" if i % 2 else "right",
                     seed=i,
                     onset_step=int(d.onsets[i]),
+                    action_step=int(d.onsets[i]) + 2 if i % 2 else None,
                     prior_label=CLASSES[int(d.prior[i])],
                 ),
             )
@@ -50,8 +51,27 @@ def test_train_then_evaluate_on_a_tiny_store(store_dir, tmp_path, capsys):
     metrics = json.loads(capsys.readouterr().out)
     assert metrics["acc"] == pytest.approx(summary["validation"]["acc"])
     assert metrics["n_trajectories"] == 4 and len(metrics["confusion"]) == 4
-    assert metrics["with_onset"] == 4
-    assert (out / "evaluation" / "confusion.json").is_file()
+    assert metrics["with_action"] == 4 and len(metrics["confusion_last"]) == 4
+    assert sum(map(sum, metrics["confusion_last"])) == 4
+    assert metrics["acc_last"] == sum(metrics["confusion_last"][c][c] for c in range(4)) / 4
+    assert _expected_ceiling(store_dir, metrics["n_steps"]) == pytest.approx(metrics["ceiling"])
+    assert 0.0 <= metrics["acc_after_action"] <= 1.0
+    for name in ("confusion.json", "confusion_last.json", "confusion_last.png"):
+        assert (out / "evaluation" / name).is_file()
+    assert main(["evaluate", "--model", str(out), "--data", str(store_dir)]) == 0
+    text = capsys.readouterr().out
+    assert f"ceiling (steps after action)    {metrics['ceiling']:.4f}" in text
+    assert "ACC after action" in text and f"{metrics['settled']}/4" in text
+
+
+def _expected_ceiling(store_dir, n_steps):
+    """The validation split's share of steps at or after the action step (onset if none)."""
+    from smi_console.classifier.store_io import load_split
+
+    with Store.open(store_dir, readonly=True) as store:
+        data = load_split(store, CLASSES, part="val")
+    starts = [a if a is not None else o for a, o in zip(data.action_steps, data.onsets)]
+    return sum(data.x.shape[1] - s for s in starts) / n_steps
 
 
 def test_resume_and_exclusion_through_the_cli(store_dir, tmp_path, capsys):

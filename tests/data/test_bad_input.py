@@ -61,6 +61,9 @@ def test_bad_signals_are_rejected_and_change_nothing(store, signals, error, matc
         ({"label": "push", "side": "right", "operator": " "}, "operator"),
         ({"label": "push", "side": "right", "seed": 1.5}, "seed"),
         ({"label": "push", "side": "right", "onset_step": -3}, "onset_step"),
+        ({"label": "push", "side": "right", "action_step": -1}, "action_step"),
+        ({"label": "push", "side": "right", "action_step": 1.5}, "action_step"),
+        ({"label": "push", "side": "right", "action_step": True}, "action_step"),
     ],
 )
 def test_bad_metadata_is_rejected_and_changes_nothing(store, meta, match):
@@ -112,13 +115,19 @@ def test_a_store_file_that_is_not_a_database_is_reported_as_corrupt(store):
         Store.open(path)
 
 
-def test_a_newer_schema_version_is_refused(store):
+@pytest.mark.parametrize(
+    ("version", "match"),
+    [("3", "version 3 .newer.*versions 1 to 2: upgrade"), ("0", "version 0 .older.*1 to 2$")],
+)
+def test_a_newer_or_unknown_older_schema_version_is_refused(store, version, match):
     path, db = _close(store)
     with sqlite3.connect(db) as conn:
-        conn.execute("UPDATE info SET value = '2' WHERE key = 'schema_version'")
+        conn.execute("UPDATE info SET value = ? WHERE key = 'schema_version'", (version,))
     conn.close()
-    with pytest.raises(SchemaVersionError, match="version 2 .newer.*upgrade"):
+    with pytest.raises(SchemaVersionError, match=match):
         Store.open(path)
+    with pytest.raises(SchemaVersionError, match=match):
+        Store.open(path, readonly=True)
 
 
 def test_a_damaged_signal_blob_is_caught_by_get_and_check(store):

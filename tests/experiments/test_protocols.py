@@ -4,10 +4,13 @@ from pathlib import Path
 import pytest
 
 from smi_console.classes import TORQUE_CLASSES
+from smi_console.classifier.synthetic import synthetic_dataset
 from smi_console.cli import main
+from smi_console.data import Store, TrajectoryMeta
 from smi_console.errors import UnknownNameError
+from smi_console.experiments.jobs import Job
 from smi_console.experiments.presets import PRESETS, get_preset
-from smi_console.experiments.protocols import build_jobs, datasets_for
+from smi_console.experiments.protocols import build_jobs, datasets_for, train_job
 
 
 def test_the_paper_preset_has_the_papers_protocol():
@@ -63,3 +66,43 @@ def test_quick_support_experiment_runs_end_to_end_and_resumes(tmp_path, capsys):
     stamp = {p.name: p.stat().st_mtime_ns for p in (out / "jobs").glob("*.json")}
     assert main(argv) == 0
     assert stamp == {p.name: p.stat().st_mtime_ns for p in (out / "jobs").glob("*.json")}
+
+
+SMALL_CLASSES = ("torque-left", "grab-right", "push", "no-touch")
+SMALL_STEPS = 30
+
+
+@pytest.fixture(scope="module")
+def store_dir(tmp_path_factory):
+    d = synthetic_dataset(20, SMALL_STEPS, n_classes=4, seed=3, onset_range=(3, 8))
+    path = tmp_path_factory.mktemp("store") / "data"
+    with Store.create(path, steps=SMALL_STEPS) as store:
+        store.append_many(
+            (
+                d.x[i],
+                TrajectoryMeta(
+                    label=SMALL_CLASSES[int(d.y[i])],
+                    side="left",
+                    operator="bob" if i % 2 else "alice",
+                    seed=i,
+                    onset_step=int(d.onsets[i]),
+                    action_step=int(d.onsets[i]) + 5,
+                ),
+            )
+            for i in range(20)
+        )
+    return path
+
+
+def test_a_training_job_reports_the_ceiling_of_its_validation_split(store_dir, tmp_path):
+    model = {"encoder": [8, 8], "hidden": 8, "classifier": [8], "predictor": [8]}
+    params = {"data": str(store_dir), "epochs": 1, "model": model, "classes": list(SMALL_CLASSES)}
+    params["batch_size"] = 8
+    result = train_job(Job("t", "c", 0, {**params, "val_operator": "bob"}), str(tmp_path))
+    with Store.open(store_dir, readonly=True) as store:
+        metas = [r.meta for r in store.records() if r.meta.operator == "bob"]
+    assert len(metas) == 10
+    expected = sum(SMALL_STEPS - m.action_step for m in metas) / (SMALL_STEPS * len(metas))
+    assert result.metrics["ceiling"] == pytest.approx(expected)
+    assert 0.0 <= result.metrics["acc_after_action"] <= 1.0
+    assert 0.0 <= result.metrics["last_step_acc"] <= 1.0

@@ -142,3 +142,28 @@ def test_curve_spread_is_the_mean_std_over_seeds_of_the_last_half():
     assert condition_table([res(0, a), res(1, b)])[0]["curve_std"] == pytest.approx(
         0.0707, abs=1e-4
     )
+
+
+def test_the_summary_reports_the_ceiling_beside_the_final_acc(tmp_path):
+    from smi_console.experiments.jobs import JobResult
+
+    def res(cond, seed, acc, ceiling, after):
+        job = Job(experiment="t", condition=cond, seed=seed, params={})
+        metrics = {"val_acc": acc, "ceiling": ceiling, "acc_after_action": after}
+        return JobResult(job, metrics, {"val_acc": [acc / 2, acc]}, 0.0, "h")
+
+    results = [res("a", 0, 0.5, 0.8, 0.6), res("a", 1, 0.6, 0.9, 0.7), res("b", 0, 0.4, 0.8, 0.5)]
+    rows = condition_table(results)
+    assert rows[0]["ceiling"] == pytest.approx(0.85)
+    assert rows[0]["acc_after_action"] == pytest.approx(0.65)
+    assert rows[1]["ceiling"] == 0.8 and rows[1]["acc_after_action"] == 0.5
+    md = write_summary(
+        tmp_path, name="t", title="T", results=results, command="pytest", seconds=0.0, figures=[]
+    )
+    text = md.read_text()
+    assert "| mean | ceiling | ACC after action |" in text
+    assert "| a | 2 | 0.5500 | 0.8500 | 0.6500 |" in text and "| b | 1 | 0.4000 | 0.8000 |" in text
+    assert "action step" in text
+    assert plot_curves(results, tmp_path / "c.png", title="t").stat().st_size > 5000
+    toy = condition_table([JobResult(Job("t", "c", 0), {"val_acc": 0.5}, {}, 0.0, "h")])
+    assert toy[0]["ceiling"] is None  # a job that does not report it
