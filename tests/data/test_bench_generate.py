@@ -27,7 +27,9 @@ def test_bench_generate_quick_run_reports_both_variants_with_positive_numbers():
 
 
 def test_baseline_frames_come_from_its_touch_sensors_and_see_the_press():
-    config = GenerateConfig(per_class=1, classes=("push",), workers=1, steps=40, warmup=20)
+    config = GenerateConfig(
+        per_class=1, classes=("push",), workers=1, steps=90, warmup=20, prior_probability=0.0
+    )
     job = plan_jobs(config)[0]
     performer = bench_generate.naive_performer(job.side, job.operator, config)
     signals, _ = run_job(job, config, performer=performer)

@@ -23,6 +23,7 @@ from smi_console.data.generate import (
 from smi_console.data.store import Store
 from smi_console.errors import ConfigError, SimulationError, UnknownNameError
 from smi_console.sim.hand import attach_hand
+from smi_console.sim.motions import TOUCH_LAND_S
 from smi_console.sim.operators import get_operator
 from smi_console.sim.performer import Performer
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
@@ -75,10 +76,24 @@ def test_trick_two_records_the_prior_motion_and_its_onset():
     config = replace(SHORT, classes=("touch-inside",), per_class=2, operators=("chen",))
     for x, meta in iter_generate(config):
         assert meta.prior_label in CLASS_SLUGS and meta.prior_label != meta.label
-        assert 20 <= meta.onset_step <= 80  # chen's onset range, 0.2-0.8 s
+        assert 0 <= meta.onset_step <= 10  # chen's onset range, 0-0.1 s
+        assert meta.action_step >= meta.onset_step
         assert "trick2" in meta.tags
     x, meta = next(iter_generate(replace(config, prior_probability=0.0, per_class=1)))
     assert meta.prior_label is None and meta.onset_step == 0
+    # From rest the fingertip comes down from its hover and strokes as it lands.
+    assert meta.action_step == round(TOUCH_LAND_S / meta.params["speed"] * 100)
+
+
+def test_a_longer_prior_is_an_option_and_the_action_follows_the_onset():
+    config = replace(SHORT, classes=("torque-left",), per_class=3, prior_seconds=(0.5, 0.8))
+    for _, meta in iter_generate(config):
+        assert 50 <= meta.onset_step <= 80
+        assert meta.action_step >= meta.onset_step
+        if meta.prior_label != "no-touch":  # from a contact: the moment at once
+            assert meta.action_step == meta.onset_step
+    with pytest.raises(ConfigError, match="prior_seconds"):
+        replace(SHORT, prior_seconds=(0.8, 0.5))
 
 
 def test_trick_one_alternates_the_patch_and_keeps_the_mirrored_order():
