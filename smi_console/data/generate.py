@@ -126,14 +126,6 @@ def parse_seconds_range(spec: str | None) -> tuple[float, float] | None:
     return (lo, hi)
 
 
-# Seconds the hand takes to blend from the prior's contact into the target's posture
-# (assumptions, docs/motions.md): sliding into another motion of the same grip (a torque
-# into another torque: the hand stays flat, only the moment changes) is quick; a change of
-# grip (a flat hand becoming a grip, a fingertip, a hook) re-shapes the hand.
-SAME_GRIP_S = (0.1, 0.15)
-REGRIP_S = (0.2, 0.3)
-
-
 @dataclass(frozen=True)
 class Job:
     """One trajectory to generate; everything else follows from ``seed``."""
@@ -226,13 +218,13 @@ def _simulate(
 ) -> tuple[np.ndarray, TrajectoryMeta]:
     from smi_console.sim.motions import get_motion
     from smi_console.sim.operators import get_operator
-    from smi_console.sim.performer import Schedule
+    from smi_console.sim.performance import SAME_GRIP_S, Schedule, change_seconds
 
     rng = np.random.default_rng(seed)
     op = get_operator(job.operator)
     params = op.draw(rng)
     prior, prior_params, prior_start, onset = None, None, 0.0, 0
-    same_grip = False
+    change = SAME_GRIP_S
     if rng.uniform() < config.prior_probability:
         others = [c for c in CLASS_SLUGS if c != job.label]
         prior = others[int(rng.integers(len(others)))]
@@ -243,8 +235,8 @@ def _simulate(
         else:
             onset = int(round(rng.uniform(*config.prior_seconds) * 100))
         onset = min(onset, config.steps - 1)
-        same_grip = get_motion(prior).grip == get_motion(job.label).grip
-    transition = float(rng.uniform(*(SAME_GRIP_S if same_grip else REGRIP_S)))
+        change = change_seconds(prior, job.label)
+    transition = float(rng.uniform(*change))
     noise_seed = int(rng.integers(2**31))
     schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
     performer.scene.reset(seed=noise_seed)

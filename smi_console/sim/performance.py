@@ -13,12 +13,14 @@ middle of a randomly-selected contact motion, from which the target contact moti
 executed"*): a :class:`Schedule` with a prior motion starts in the prior's full swing; at
 the onset the operator goes straight into the target from the prior's contact:
 
-* from a contact motion, the target is entered at its landing (:attr:`Motion.land`), so
-  its distinguishing action (moment, pull, push ramp, stroke, drag) is applied from the
-  onset while the hand blends from where the prior left it into the target's posture
-  over ``transition`` seconds. The hand slides when the grip stays the same and lifts by
-  :data:`REGRIP_LIFT_M` when it must re-shape (a flat hand becoming a grip, say); the
-  force loop keeps pressing while both motions press.
+* from a contact motion, the hand blends from where the prior left it into the target's
+  landing pose (:attr:`Motion.land`) over ``transition`` seconds
+  (:func:`change_seconds`). With the same grip it slides, and the target's
+  distinguishing action (moment, pull, push ramp, stroke, drag) is applied from the
+  onset: the sticking palm or fingertips feel the new load at once. With another grip the
+  hand re-shapes, lifting by up to :data:`REGRIP_LIFT_M`, and the action begins when the
+  new grip holds, at the end of the blend: a shear or a pull needs a contact to act
+  through. The force loop keeps pressing while both motions press.
 * from no-touch (the hand is in the air), the hand reaches to the target's start over
   :meth:`Schedule.reach_s` and performs the target's own approach: it acts when it lands.
 
@@ -47,6 +49,16 @@ NORMAL_TREMOR = 0.2
 # one grip to another on the patch, and the mean speed of a reach through the air (of the
 # order of the 0.5-1 m/s peak speeds of point-to-point arm movements; Flash & Hogan 1985).
 REGRIP_LIFT_M = 0.008
+# Seconds of the change from the prior's contact into the target's (assumptions): the same
+# grip only slides (a torque into another torque: the hand stays flat, the moment turns);
+# a change of the fingers' posture with the palm staying where it is (on the patch for a
+# flat hand or a heel, off it for a grip, a fingertip or a hook) is quick; the palm
+# landing or lifting off (about 4 cm) while the fingers re-shape takes longer: a few
+# hundred milliseconds, as the closing of a grasp does.
+SAME_GRIP_S = (0.1, 0.15)
+FINGERS_ONLY_S = (0.1, 0.15)
+PALM_CHANGE_S = (0.15, 0.25)
+_PALM_ON: frozenset[str] = frozenset({"flat", "heel"})
 REACH_SPEED_M_S = 0.5
 MIN_REACH_S = 0.15
 
@@ -57,6 +69,14 @@ POKE = Motion("poke", poke, (0.15, 0.6), 0.15, "point")
 def motion_of(slug: str) -> Motion:
     """The motion ``slug`` (one of the 17 classes, or ``"poke"``)."""
     return POKE if slug == "poke" else get_motion(slug)
+
+
+def change_seconds(prior: str, target: str) -> tuple[float, float]:
+    """``(min, max)`` seconds the hand takes from the contact of ``prior`` into ``target``."""
+    a, b = get_motion(prior).grip, get_motion(target).grip
+    if a == b or "none" in (a, b):
+        return SAME_GRIP_S
+    return FINGERS_ONLY_S if (a in _PALM_ON) == (b in _PALM_ON) else PALM_CHANGE_S
 
 
 @dataclass(frozen=True)
@@ -113,6 +133,14 @@ class Schedule:
         """Whether the target is entered from a prior contact (else from the air)."""
         return self.prior is not None and get_motion(self.prior).contact
 
+    @property
+    def regrip(self) -> bool:
+        """Whether the hand must take another grip before the target can act."""
+        if not self.from_contact:
+            return False
+        assert self.prior is not None
+        return self.motion.contact and self.motion.grip != get_motion(self.prior).grip
+
     def prior_command(self, frame: int) -> HandCommand:
         """The prior's canonical command at ``frame`` (before the onset)."""
         assert self.prior is not None
@@ -132,15 +160,15 @@ class Schedule:
     def action_frame(self) -> int:
         """Frame at which the target's distinguishing action begins.
 
-        Without a prior, the landing; from a prior contact, the onset (the action is
-        carried into the re-grip); from the air, the onset plus the reach plus the
-        target's own approach.
+        Without a prior, the landing; from a prior contact, the onset with the same grip
+        and the end of the re-grip otherwise; from the air, the onset plus the reach plus
+        the target's own approach.
         """
         land = self.motion.land_s(self.params)
         if self.prior is None:
             return int(round(land / FRAME_S))
         if self.from_contact:
-            return self.onset
+            return self.onset + (int(round(self.transition / FRAME_S)) if self.regrip else 0)
         return self.onset + int(round((self.reach_s() + land) / FRAME_S))
 
 
@@ -203,12 +231,13 @@ class Performance:
             self._frozen = self._last or sch.prior_command(sch.onset - 1)
         tau = t - sch.onset * FRAME_S
         if sch.from_contact:
-            cmd = target.program(target.land_s(p) + tau, p)
+            # A re-grip holds the target at its landing until the new grip holds.
+            acting = tau - sch.transition if sch.regrip else tau
+            cmd = target.program(target.land_s(p) + max(acting, 0.0), p)
             s = smooth(tau, 0.0, sch.transition)
             if s >= 1.0:
                 return cmd
-            regrip = target.grip != get_motion(sch.prior).grip and target.contact
-            return _blend(self._frozen, cmd, s, REGRIP_LIFT_M if regrip else 0.0)
+            return _blend(self._frozen, cmd, s, REGRIP_LIFT_M if sch.regrip else 0.0)
         if tau >= self._reach:  # from the air: the target's own approach from its start
             return target.program(tau - self._reach, p)
         s = smooth(tau, 0.0, self._reach)
