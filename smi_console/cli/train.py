@@ -117,7 +117,13 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(summary, indent=2))
     else:
         v = summary["validation"]
-        acc = f"{v['acc']:.4f}" if v else "n/a (no validation trajectories)"
+        if v:
+            acc = (
+                f"{v['acc']:.4f} (eq. 11; the data allow {v['ceiling']:.4f}), "
+                f"after the action {v['acc_after_action']:.4f}, last step {v['acc_last']:.4f}"
+            )
+        else:
+            acc = "n/a (no validation trajectories)"
         print(f"model written to {summary['model']}: validation ACC {acc}")
     return 0
 

@@ -27,7 +27,7 @@ import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from smi_console.classes import CLASS_SLUGS, parse_classes
 from smi_console.data.meta import SUPPORTS, Support, TrajectoryMeta
 from smi_console.errors import ConfigError, SimulationError, check_choice
 from smi_console.skin.frame import SIDES, TRAJECTORY_STEPS, Side
+
+if TYPE_CHECKING:
+    from smi_console.sim.performance import Schedule
 
 log = logging.getLogger(__name__)
 
@@ -213,14 +216,19 @@ def _derived_seed(seed: int, attempt: int) -> int:
     return int(np.random.SeedSequence([seed, attempt]).generate_state(1)[0])
 
 
-def _simulate(
-    job: Job, seed: int, attempt: int, config: GenerateConfig, performer: Any
-) -> tuple[np.ndarray, TrajectoryMeta]:
+def draw_schedule(
+    job: Job, config: GenerateConfig, seed: int | None = None
+) -> tuple[Schedule, int, np.random.Generator]:
+    """What job ``job`` performs, drawn from its seed (no physics): the schedule, the
+    sensor-noise seed, and the generator the performance goes on drawing from.
+
+    Cheap, so the data's ceiling of a whole job plan can be known before simulating it.
+    """
     from smi_console.sim.motions import get_motion
     from smi_console.sim.operators import get_operator
     from smi_console.sim.performance import SAME_GRIP_S, Schedule, change_seconds
 
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(job.seed if seed is None else seed)
     op = get_operator(job.operator)
     params = op.draw(rng)
     prior, prior_params, prior_start, onset = None, None, 0.0, 0
@@ -239,6 +247,14 @@ def _simulate(
     transition = float(rng.uniform(*change))
     noise_seed = int(rng.integers(2**31))
     schedule = Schedule(job.label, params, prior, prior_params, prior_start, onset, transition)
+    return schedule, noise_seed, rng
+
+
+def _simulate(
+    job: Job, seed: int, attempt: int, config: GenerateConfig, performer: Any
+) -> tuple[np.ndarray, TrajectoryMeta]:
+    schedule, noise_seed, rng = draw_schedule(job, config, seed)
+    prior, params, onset = schedule.prior, schedule.params, schedule.onset
     performer.scene.reset(seed=noise_seed)
     signals = performer.perform(schedule, rng, steps=config.steps, warmup=config.warmup)
     meta = TrajectoryMeta(
@@ -254,8 +270,8 @@ def _simulate(
         tags=("trick2",) if prior else (),
         params={
             **{k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(params).items()},
-            "prior_start": prior_start,
-            "transition": transition,
+            "prior_start": schedule.prior_start,
+            "transition": schedule.transition,
             "noise_seed": noise_seed,
             "timestep": config.timestep,
             "job": job.index,

@@ -30,7 +30,8 @@ _FILE = "registry.json"
 
 
 def normalize_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
-    """Metrics as the console shows them: ``acc``, ``per_class`` (class order), ``confusion``.
+    """Metrics as the console shows them: ``acc``, ``per_class`` (class order), ``confusion``,
+    and where known ``ceiling``, ``acc_after_action`` and ``acc_last``.
 
     Accepts the console's own retrain metrics and a checkpoint's ``model.json`` metrics
     (``val_acc`` and a ``validation`` block with ``per_class_acc`` by slug).
@@ -47,6 +48,9 @@ def normalize_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
             out["per_class"] = [pc.get(c) for c in CLASS_SLUGS]
     if out.get("confusion") is None and val.get("confusion") is not None:
         out["confusion"] = val["confusion"]
+    for key in ("ceiling", "acc_after_action", "acc_last"):  # what the data allow, beside
+        if out.get(key) is None and val.get(key) is not None:
+            out[key] = val[key]
     return out
 
 

@@ -30,7 +30,9 @@ def train(
         cancelled: true once the user cancelled.
 
     Returns:
-        Validation metrics: ``acc``, ``per_class`` (17 values, class order), ``confusion``.
+        Validation metrics: ``acc`` (eq. 11) beside ``ceiling`` (the share of steps at
+        or after the action), ``acc_after_action`` and ``acc_last``; ``per_class`` (17
+        values, class order), ``confusion``.
     """
     from smi_console.classes import CLASS_SLUGS
     from smi_console.classifier.evaluate import compute_metrics, predict
@@ -88,9 +90,20 @@ def train(
         return {"cancelled": True}
     idx = result.val_idx if len(result.val_idx) else result.train_idx
     seqs = make_sequences(x[idx], y[idx], n_classes=len(CLASS_SLUGS))
-    m = compute_metrics(predict(result.model, seqs), seqs, CLASS_SLUGS)
+    metas = [arrays.records[int(i)].meta for i in idx]
+    actions = [m.action_step for m in metas]
+    m = compute_metrics(
+        predict(result.model, seqs),
+        seqs,
+        CLASS_SLUGS,
+        actions,
+        onsets=[m.onset_step for m in metas],
+    )
     return {
         "acc": float(m.acc),
+        "ceiling": float(m.ceiling),
+        "acc_after_action": float(m.acc_after_action),
+        "acc_last": float(m.acc_last),
         "per_class": [m.per_class_acc.get(c) for c in CLASS_SLUGS],
         "confusion": m.confusion,
         "n_val": int(len(result.val_idx)),

@@ -15,6 +15,7 @@ from smi_console.cli import main
 from smi_console.data.generate import (
     MAX_ATTEMPTS,
     GenerateConfig,
+    draw_schedule,
     generate_dataset,
     iter_generate,
     plan_jobs,
@@ -191,3 +192,22 @@ def test_an_unstable_job_is_retried_visibly_then_fails_loudly(tmp_path, monkeypa
     retries = [r for r in caplog.records if "retrying" in r.getMessage()]
     assert len(retries) == MAX_ATTEMPTS
     assert "mjWARN_BADQACC" in retries[0].getMessage()
+
+
+def test_the_default_plan_leaves_most_steps_to_the_target():
+    """The data's ceiling of the default job plan, from the schedules alone (no physics):
+    the share of steps at or after each trajectory's action step, and how soon after the
+    onset the target acts, per family (measured 0.935; medians 0.15-0.17 s)."""
+    config = GenerateConfig()
+    delays: dict[str, list[float]] = {}
+    actions = []
+    for job in plan_jobs(config):
+        schedule, _, _ = draw_schedule(job, config)
+        action = min(schedule.action_frame, config.steps - 1)
+        actions.append(action)
+        delays.setdefault(job.label.split("-")[0], []).append((action - schedule.onset) / 100)
+    ceiling = 1.0 - np.mean(actions) / config.steps
+    assert 0.93 <= ceiling < 1.0
+    for family, d in delays.items():
+        assert np.median(d) <= 0.25, family
+    assert max(delays["no"]) == 0.0  # leaving the patch is no-touch's action

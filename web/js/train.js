@@ -16,8 +16,11 @@ function renderResult(job) {
   const pcur = cur.per_class || [], pnew = neu.per_class || [];
   const rows = [
     el("tr", {}, el("th"), el("th", {}, `current ${job.current ? job.current.version : "(none)"}`), el("th", {}, `new ${job.version}`)),
-    el("tr", {}, el("td", {}, el("b", {}, "val ACC")), el("td", {}, pct(cur.acc)), el("td", {}, pct(neu.acc))),
+    el("tr", {}, el("td", {}, el("b", {}, "val ACC (eq. 11)")), el("td", {}, pct(cur.acc)), el("td", {}, pct(neu.acc))),
   ];
+  // What the data allow beside it: the share of steps at or after the action begins.
+  [["ceiling (data allow)", "ceiling"], ["ACC after action", "acc_after_action"], ["ACC at last step", "acc_last"]]
+    .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])))));
   names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])))));
   fill($("tr-compare"), rows);
   drawConfusion($("cm-current"), cur.confusion, names);
