@@ -147,6 +147,10 @@ class SensorSkin:
         """``(43, 3)`` touch-sensor force of every pad (N)."""
         return data.sensordata[self._touch].reshape(N_CELLS, 3)
 
+    def total_force(self, data: mujoco.MjData) -> float:
+        """Total touch-sensor force now (N): what the performer's force loop reads."""
+        return float(np.sum(self.pad_forces(data)))
+
     def frame(self, data: mujoco.MjData) -> np.ndarray:
         """The ``(301,)`` frame; ends the acceleration window."""
         acc = self._sum / max(self._n, 1) * self._sign[None, :]

@@ -96,7 +96,7 @@ class Performer:
 
     def measured_force(self) -> float:
         """Total normal force on the patch's pads now (N), as the readout measures it."""
-        return float(np.sum(self.scene.readout(self.side).pad_forces(self.scene.data)))
+        return self.scene.readout(self.side).total_force(self.scene.data)
 
     def perform(
         self, schedule: Schedule, rng: np.random.Generator, steps: int = 375, warmup: int = 40

@@ -126,6 +126,7 @@ class SkinReadout:
     def reset(self, seed: int | None = None) -> None:
         """Clear the acceleration window and the firmware state (after ``mj_resetData``)."""
         self._n = 0
+        self._last_force = (float("nan"), np.zeros((N_CELLS, 3)))
         self.firmware.reset(seed)
 
     def accumulate(self, data: mujoco.MjData) -> None:
@@ -304,7 +305,17 @@ class SkinReadout:
 
     def raw(self, data: mujoco.MjData) -> RawSkin:
         """Physical values now; ends the current acceleration window."""
-        return RawSkin(self.pad_forces(data), self.distances(data), self.accelerations(data))
+        force = self.pad_forces(data)
+        self._last_force = (float(data.time), force)
+        return RawSkin(force, self.distances(data), self.accelerations(data))
+
+    def total_force(self, data: mujoco.MjData) -> float:
+        """Total pad load now (N): the last :meth:`raw`'s when it read this very state
+        (a force loop between two frames then costs no second contact pass)."""
+        t, force = self._last_force
+        if t != float(data.time):
+            force = self.pad_forces(data)
+        return float(np.sum(force))
 
     def frame(self, data: mujoco.MjData) -> np.ndarray:
         """The ``(301,)`` float32 firmware frame in [0, 1]; ends the acceleration window."""
