@@ -28,6 +28,7 @@ class SplitArrays:
         action_steps: ``meta.action_step`` of each row (``None`` if unknown). Pass both
             to :func:`~smi_console.classifier.evaluate.compute_metrics`: it falls back on
             the onset where the action step is unknown.
+        operators: ``meta.operator`` of each row.
         classes: the label order of ``y``.
         data_hash: the store's content hash of these ids.
     """
@@ -38,6 +39,7 @@ class SplitArrays:
     val_idx: np.ndarray
     onsets: list[int | None]
     action_steps: list[int | None]
+    operators: list[str]
     classes: tuple[str, ...]
     data_hash: str
 
@@ -80,6 +82,7 @@ def load_split(
         val_idx=val_idx,
         onsets=[r.meta.onset_step for r in arrays.records],
         action_steps=[r.meta.action_step for r in arrays.records],
+        operators=[r.meta.operator for r in arrays.records],
         classes=classes,
         data_hash=store.data_hash(ids),
     )

@@ -49,16 +49,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from smi_console.classes import parse_classes
-    from smi_console.classifier.checkpoint import update_metrics
-    from smi_console.classifier.evaluate import evaluate_model
-    from smi_console.classifier.store_io import load_split, write_evaluation
+    from smi_console.classifier.pipeline import TrainRequest, train_model
     from smi_console.classifier.train import TrainConfig
-    from smi_console.classifier.trainer import fit
-    from smi_console.data.store import Store
-    from smi_console.skin.frame import columns_for
 
-    classes = parse_classes(args.classes)
-    columns = columns_for(exclude=args.exclude)
     config = TrainConfig(
         epochs=args.epochs,
         batch_size=args.batch_size,
@@ -71,36 +64,18 @@ def run(args: argparse.Namespace) -> int:
         threads=args.threads,
         progress=not (args.no_progress or args.json),
     )
-    with Store.open(args.data, readonly=True) as store:
-        data = load_split(store, classes, seed=args.seed, val_fraction=args.val_fraction)
-    result = fit(
-        data.x,
-        data.y,
-        classes=classes,
-        columns=columns,
-        val_idx=data.val_idx,
+    request = TrainRequest(
+        data=Path(args.data),
         config=config,
-        out_dir=args.out,
-        init=args.init,
+        out=Path(args.out),
+        classes=parse_classes(args.classes),
+        exclude=tuple(args.exclude),
+        init=Path(args.init) if args.init else None,
         resume=args.resume,
-        data_hash=data.data_hash,
-        callback=None if args.json else _print_epoch,
     )
+    outcome = train_model(request, callback=None if args.json else _print_epoch)
+    result, metrics = outcome.result, outcome.metrics
     val = result.val_idx
-    metrics = None
-    if val.size:
-        from smi_console.classifier.trainer import load_sequences_for
-
-        seqs = load_sequences_for(result.info, data.x[val], data.y[val])
-        metrics = evaluate_model(
-            result.model,
-            seqs,
-            classes,
-            [data.action_steps[i] for i in val],
-            onsets=[data.onsets[i] for i in val],
-        )
-        write_evaluation(args.out, metrics)
-        update_metrics(args.out, {"validation": metrics.to_dict()})
     summary = {
         "model": str(Path(args.out)),
         "epochs": len(result.history),
@@ -110,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         "n_train": int(result.train_idx.size),
         "n_val": int(val.size),
         "modalities": list(result.info.modalities),
-        "data_hash": data.data_hash,
+        "data_hash": outcome.data_hash,
         "validation": metrics.summary() if metrics else None,
     }
     if args.json:

@@ -16,18 +16,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
-
-import numpy as np
+from typing import Any, Literal
 
 from smi_console.classes import CLASS_SLUGS, TORQUE_CLASSES
 from smi_console.errors import UnknownNameError
 from smi_console.experiments.jobs import Job, JobResult
 from smi_console.experiments.presets import Preset
-
-if TYPE_CHECKING:
-    from smi_console.classifier.trainer import TrainResult
-    from smi_console.data.records import TrajectoryRecord
 
 ExperimentName = Literal["modality", "support", "regularizer", "operators"]
 EXPERIMENTS: tuple[ExperimentName, ...] = ("modality", "support", "regularizer", "operators")
@@ -113,19 +107,10 @@ def train_job(job: Job, out_dir: str) -> JobResult:
     """
     import torch
 
-    from smi_console.classifier import ModelConfig, TrainConfig, fit
-    from smi_console.data.store import Store
-    from smi_console.skin.frame import columns_for
+    from smi_console.classifier import ModelConfig, TrainConfig
+    from smi_console.classifier.pipeline import TrainRequest, train_model
 
     p = job.params
-    classes = tuple(p.get("classes") or CLASS_SLUGS)
-    x, y, records = Store.open(p["data"], readonly=True).arrays(classes=classes)
-    val_idx = None
-    if p.get("val_operator"):
-        ops = np.array([r.meta.operator for r in records])
-        val_idx = np.flatnonzero(ops == p["val_operator"])
-        if val_idx.size == 0:
-            raise UnknownNameError("operator in the dataset", p["val_operator"], sorted(set(ops)))
     config = TrainConfig(
         epochs=int(p["epochs"]),
         seed=job.seed,
@@ -133,21 +118,30 @@ def train_job(job: Job, out_dir: str) -> JobResult:
         batch_size=int(p.get("batch_size", 128)),
         progress=False,
     )
-    result = fit(
-        x,
-        y,
-        classes=classes,
-        columns=columns_for(exclude=p.get("exclude") or ()),
-        val_idx=val_idx,
+    request = TrainRequest(
+        data=Path(p["data"]),
         config=config,
-        model_config=ModelConfig(**p.get("model", {})),
+        classes=tuple(p.get("classes") or CLASS_SLUGS),
+        exclude=tuple(p.get("exclude") or ()),
+        model=ModelConfig(**p.get("model", {})),
+        val_operator=p.get("val_operator"),
     )
+    outcome = train_model(request)
+    result, m = outcome.result, outcome.metrics
     hist = result.history
     val = [float(h["val_acc"]) for h in hist]
     reach = next((i + 1 for i, v in enumerate(val) if v >= 0.95), math.nan)
     metrics = {
         "val_acc": val[-1],
-        **_final_metrics(result, x, y, records, classes),
+        **(
+            {
+                "ceiling": m.ceiling,
+                "acc_after_action": m.acc_after_action,
+                "last_step_acc": m.acc_last,
+            }
+            if m is not None
+            else {}
+        ),
         "best_val_acc": max(val),
         "epochs_to_95": float(reach),
         "train_seconds": float(result.seconds),
@@ -159,32 +153,3 @@ def train_job(job: Job, out_dir: str) -> JobResult:
     }
     device = "cuda" if torch.cuda.is_available() else "cpu"
     return JobResult(job, metrics, curves, result.seconds, "", device)
-
-
-def _final_metrics(
-    result: TrainResult,
-    x: np.ndarray,
-    y: np.ndarray,
-    records: Sequence[TrajectoryRecord],
-    classes: Sequence[str],
-) -> dict[str, float]:
-    """The final model's ``ceiling``, ``acc_after_action`` and ``last_step_acc`` on the
-    validation trajectories (see :class:`~smi_console.classifier.evaluate.Metrics`)."""
-    from smi_console.classifier.evaluate import evaluate_model
-    from smi_console.classifier.trainer import load_sequences_for
-
-    idx = result.val_idx
-    if idx.size == 0:
-        return {}
-    m = evaluate_model(
-        result.model,
-        load_sequences_for(result.info, x[idx], y[idx]),
-        classes,
-        [records[i].meta.action_step for i in idx],
-        onsets=[records[i].meta.onset_step for i in idx],
-    )
-    return {
-        "ceiling": m.ceiling,
-        "acc_after_action": m.acc_after_action,
-        "last_step_acc": m.acc_last,
-    }

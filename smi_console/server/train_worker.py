@@ -21,6 +21,10 @@ def train(
 ) -> dict[str, Any]:
     """Train on every live trajectory of the store in ``data_dir``; write the model to ``out_dir``.
 
+    The same pipeline as ``smi-console train``
+    (:func:`~smi_console.classifier.pipeline.train_model`): the same stored split and the
+    same metrics, so the console's comparison reads like the command line's numbers.
+
     Args:
         data_dir: the dataset store (opened read-only).
         out_dir: the new model folder.
@@ -35,19 +39,15 @@ def train(
         values, class order), ``confusion``.
     """
     from smi_console.classes import CLASS_SLUGS
-    from smi_console.classifier.evaluate import compute_metrics, predict
     from smi_console.classifier.model import ModelConfig
-    from smi_console.classifier.sequences import make_sequences
+    from smi_console.classifier.pipeline import TrainRequest, train_model
     from smi_console.classifier.train import TrainConfig
-    from smi_console.classifier.trainer import fit
     from smi_console.data.store import Store
 
     with Store.open(data_dir, readonly=True) as store:
-        arrays = store.arrays()
-        data_hash = store.data_hash()
-    x, y = arrays.X, arrays.y
-    if len(y) < 2:
-        raise TrainingError(f"need at least 2 trajectories to retrain, the store has {len(y)}")
+        n = len(store)
+    if n < 2:
+        raise TrainingError(f"need at least 2 trajectories to retrain, the store has {n}")
     cfg = TrainConfig(
         epochs=int(options.get("epochs", 20)),
         batch_size=int(options.get("batch_size", 32)),
@@ -75,30 +75,19 @@ def train(
             }
         )
 
-    result = fit(
-        x,
-        y,
+    request = TrainRequest(
+        data=Path(data_dir),
         config=cfg,
-        model_config=model_cfg,
-        out_dir=Path(out_dir),
-        init=base or None,
-        callback=on_epoch,
-        cancel=cancelled,
-        data_hash=data_hash,
+        out=Path(out_dir),
+        model=model_cfg,
+        init=Path(base) if base else None,
     )
-    if result.cancelled:
+    outcome = train_model(request, callback=on_epoch, cancel=cancelled)
+    if outcome.result.cancelled:
         return {"cancelled": True}
-    idx = result.val_idx if len(result.val_idx) else result.train_idx
-    seqs = make_sequences(x[idx], y[idx], n_classes=len(CLASS_SLUGS))
-    metas = [arrays.records[int(i)].meta for i in idx]
-    actions = [m.action_step for m in metas]
-    m = compute_metrics(
-        predict(result.model, seqs),
-        seqs,
-        CLASS_SLUGS,
-        actions,
-        onsets=[m.onset_step for m in metas],
-    )
+    m = outcome.metrics
+    if m is None:  # no validation trajectories: nothing to compare
+        return {"acc": None, "n_val": 0, "epochs": len(outcome.result.history)}
     return {
         "acc": float(m.acc),
         "ceiling": float(m.ceiling),
@@ -106,7 +95,7 @@ def train(
         "acc_last": float(m.acc_last),
         "per_class": [m.per_class_acc.get(c) for c in CLASS_SLUGS],
         "confusion": m.confusion,
-        "n_val": int(len(result.val_idx)),
-        "epochs": len(result.history),
-        "data_hash": data_hash,
+        "n_val": len(outcome.val_ids),
+        "epochs": len(outcome.result.history),
+        "data_hash": outcome.data_hash,
     }

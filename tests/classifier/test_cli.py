@@ -97,3 +97,26 @@ def test_train_reports_unknown_classes_and_a_missing_store(store_dir, tmp_path, 
         ["train", "--data", str(store_dir), "--out", str(tmp_path / "m"), "--classes", "pull"]
     )
     assert code == 2 and "no trajectories" in capsys.readouterr().err
+
+
+def test_the_cli_and_the_console_train_through_one_pipeline(store_dir, tmp_path, capsys):
+    """`smi-console train` and the console's retrain split the store the same way and
+    report the same validation numbers for the same settings (one pipeline)."""
+    from smi_console.classifier.checkpoint import read_info
+    from smi_console.server.train_worker import train
+
+    cli, console = tmp_path / "cli", tmp_path / "console"
+    args = ["train", "--data", str(store_dir), "--out", str(cli), "--epochs", "2"]
+    args += ["--batch-size", "8", "--threads", "1", "--json"]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    options = {"epochs": 2, "batch_size": 8, "threads": 1, "seed": 0}
+    result = train(
+        str(store_dir), str(console), options, report=lambda r: None, cancelled=lambda: False
+    )
+    a, b = read_info(cli).metrics, read_info(console).metrics
+    assert a["validation_ids"] == b["validation_ids"] and len(a["validation_ids"]) == 4
+    assert result["n_val"] == summary["n_val"] == 4
+    for key in ("acc", "ceiling", "acc_after_action", "acc_last"):
+        assert result[key] == summary["validation"][key], key
+    assert a["validation"]["confusion"] == b["validation"]["confusion"] == result["confusion"]

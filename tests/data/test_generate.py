@@ -24,7 +24,7 @@ from smi_console.data.generate import (
 from smi_console.data.store import Store
 from smi_console.errors import ConfigError, SimulationError, UnknownNameError
 from smi_console.sim.hand import attach_hand
-from smi_console.sim.motions import TOUCH_LAND_S
+from smi_console.sim.motions import TOUCH_LAND_S, get_motion
 from smi_console.sim.operators import get_operator
 from smi_console.sim.performer import Performer
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
@@ -87,12 +87,17 @@ def test_trick_two_records_the_prior_motion_and_its_onset():
 
 
 def test_a_longer_prior_is_an_option_and_the_action_follows_the_onset():
-    config = replace(SHORT, classes=("torque-left",), per_class=3, prior_seconds=(0.5, 0.8))
+    config = replace(SHORT, classes=("torque-left",), per_class=6, prior_seconds=(0.5, 0.8))
     for _, meta in iter_generate(config):
         assert 50 <= meta.onset_step <= 80
         assert meta.action_step >= meta.onset_step
-        if meta.prior_label != "no-touch":  # from a contact: the moment at once
+        if meta.prior_label == "no-touch":  # from the air: reach and land first
+            assert meta.action_step > meta.onset_step + 40
+        elif get_motion(meta.prior_label).grip == "flat":  # another torque: at once
             assert meta.action_step == meta.onset_step
+        else:  # a change of grip first
+            change = round(meta.params["transition"] * 100)
+            assert meta.action_step == meta.onset_step + change
     with pytest.raises(ConfigError, match="prior_seconds"):
         replace(SHORT, prior_seconds=(0.8, 0.5))
 

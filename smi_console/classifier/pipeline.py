@@ -1,0 +1,138 @@
+"""One training pipeline: a store in, a trained and evaluated model out.
+
+`smi-console train`, the console's retrain and the experiments all call
+:func:`train_model` with a :class:`TrainRequest`, so a model's validation numbers mean the
+same wherever it was trained: the same stored split (:func:`smi_console.data.split.
+stratified_split` over the store's ids, seeded by ``config.seed``), the same
+:func:`~smi_console.classifier.trainer.fit`, the same metrics beside the data's ceiling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.classifier.evaluate import Metrics, evaluate_model
+from smi_console.classifier.model import ModelConfig
+from smi_console.classifier.train import Callback, Cancel, TrainConfig
+from smi_console.classifier.trainer import TrainResult, fit
+from smi_console.errors import UnknownNameError
+from smi_console.skin.frame import Modality
+
+
+@dataclass(frozen=True)
+class TrainRequest:
+    """What to train.
+
+    Attributes:
+        data: the dataset store (opened read-only).
+        config: training settings (the split's seed and fraction are ``config.seed`` and
+            ``config.val_fraction``).
+        out: the model directory to write (``None``: keep the model in memory only).
+        classes: the classes to train on, in output order.
+        exclude: modalities the model does not see (ablations).
+        model: layer sizes of a fresh model (``None``: the paper's).
+        init: warm start from this model directory.
+        resume: continue the run saved in ``out``.
+        val_operator: validate on this operator's trajectories and train on the others
+            (leave one operator out) instead of the stored stratified split.
+    """
+
+    data: Path
+    config: TrainConfig = field(default_factory=TrainConfig)
+    out: Path | None = None
+    classes: tuple[str, ...] = CLASS_SLUGS
+    exclude: tuple[Modality, ...] = ()
+    model: ModelConfig | None = None
+    init: Path | None = None
+    resume: bool = False
+    val_operator: str | None = None
+
+
+@dataclass(frozen=True)
+class TrainOutcome:
+    """What :func:`train_model` produced.
+
+    Attributes:
+        result: the trained model, its history and the rows it trained and validated on.
+        metrics: validation metrics (``None`` without validation trajectories).
+        val_ids: store ids of the validation trajectories.
+        train_ids: store ids of the training trajectories.
+        data_hash: the store's content hash of the trajectories used.
+    """
+
+    result: TrainResult
+    metrics: Metrics | None
+    val_ids: tuple[int, ...]
+    train_ids: tuple[int, ...]
+    data_hash: str
+
+
+def train_model(
+    request: TrainRequest, *, callback: Callback | None = None, cancel: Cancel | None = None
+) -> TrainOutcome:
+    """Train on the request's store and evaluate on its validation trajectories.
+
+    With ``request.out`` the model directory also gets the evaluation files
+    (``confusion{,_last}.{json,png}``, ``metrics.json``), the metrics in ``model.json``
+    and the validation ids.
+
+    Raises:
+        TrainingError: no trajectories of the classes, or a class without any.
+        UnknownNameError: ``val_operator`` has no trajectories in the store.
+    """
+    from smi_console.classifier.checkpoint import update_metrics
+    from smi_console.classifier.store_io import load_split, write_evaluation
+    from smi_console.classifier.trainer import load_sequences_for
+    from smi_console.data.store import Store
+    from smi_console.skin.frame import columns_for
+
+    cfg = request.config
+    with Store.open(request.data, readonly=True) as store:
+        data = load_split(store, request.classes, seed=cfg.seed, val_fraction=cfg.val_fraction)
+    val_idx = data.val_idx
+    if request.val_operator is not None:
+        operators = np.array(data.operators)
+        val_idx = np.flatnonzero(operators == request.val_operator)
+        if val_idx.size == 0:
+            raise UnknownNameError(
+                "operator in the dataset", request.val_operator, sorted(set(operators.tolist()))
+            )
+    result = fit(
+        data.x,
+        data.y,
+        classes=request.classes,
+        columns=columns_for(exclude=request.exclude),
+        val_idx=val_idx,
+        config=cfg,
+        model_config=request.model,
+        out_dir=request.out,
+        init=request.init,
+        resume=request.resume,
+        data_hash=data.data_hash,
+        callback=callback,
+        cancel=cancel,
+    )
+    val = result.val_idx
+    metrics = None
+    if val.size and not result.cancelled:
+        seqs = load_sequences_for(result.info, data.x[val], data.y[val])
+        metrics = evaluate_model(
+            result.model,
+            seqs,
+            request.classes,
+            [data.action_steps[i] for i in val],
+            onsets=[data.onsets[i] for i in val],
+        )
+    val_ids = tuple(int(data.ids[i]) for i in val)
+    train_ids = tuple(int(data.ids[i]) for i in result.train_idx)
+    if request.out is not None and not result.cancelled:
+        extra: dict[str, object] = {"validation_ids": list(val_ids)}
+        if metrics is not None:
+            write_evaluation(request.out, metrics)
+            extra["validation"] = metrics.to_dict()
+        update_metrics(request.out, extra)
+    return TrainOutcome(result, metrics, val_ids, train_ids, data.data_hash)
