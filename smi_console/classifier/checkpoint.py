@@ -133,8 +133,18 @@ class ModelInfo:
             raise ModelError(
                 f"{where}: {len(info.classes)} class slugs for {config.n_classes} outputs"
             )
+        if not (np.all(np.isfinite(info.mean)) and np.all(np.isfinite(info.std))):
+            raise ModelError(f"{where}: the normalisation holds NaN or infinite values")
         if not np.all(info.std > 0):
             raise ModelError(f"{where}: normalisation std must be > 0")
+        cols = np.asarray(info.columns)
+        if cols.size and (cols.min() < 0 or cols.max() >= info.frame_width):
+            raise ModelError(
+                f"{where}: column indices must lie in 0..{info.frame_width - 1}, "
+                f"got {int(cols.min())}..{int(cols.max())}"
+            )
+        if len(np.unique(cols)) != cols.size:
+            raise ModelError(f"{where}: repeated column indices")
         return info
 
 
@@ -224,6 +234,8 @@ def load_model(path: str | Path) -> tuple[ContactLSTM, ModelInfo]:
                 f"{path}: weight {k} has shape {tuple(tensors[k].shape)}, "
                 f"the layout needs {tuple(v.shape)}"
             )
+        if not bool(torch.isfinite(tensors[k]).all()):
+            raise ModelError(f"{path}: weight {k} holds NaN or infinite values (corrupt file)")
     model.load_state_dict({**tensors, **_buffers(info)}, strict=True)
     model.eval()
     return model, info

@@ -28,6 +28,9 @@ ACTIVATIONS: tuple[Activation, ...] = ("relu", "tanh", "silu")
 LSTMState = tuple[torch.Tensor, torch.Tensor]
 
 
+MAX_LAYER = 8192  # a sanity bound on layer sizes: larger ones are a corrupt or mistyped config
+
+
 @dataclass(frozen=True)
 class ModelConfig:
     """Layer sizes of :class:`ContactLSTM`."""
@@ -48,6 +51,10 @@ class ModelConfig:
         sizes += (*self.classifier, *self.predictor)
         if any(int(s) < 1 for s in sizes):
             raise ConfigError(f"every layer size must be >= 1, got {self}")
+        if any(int(s) > MAX_LAYER for s in sizes):
+            raise ConfigError(
+                f"every layer size must be <= {MAX_LAYER} (the paper's are 17-602), got {self}"
+            )
         if self.n_classes < 2:
             raise ConfigError(f"n_classes must be >= 2, got {self.n_classes}")
         if not self.min_scale > 0:

@@ -28,7 +28,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="which trajectories (default: the model's validation split)",
     )
     p.add_argument(
-        "--out", default=None, help="where to write metrics/confusion (default MODEL/evaluation)"
+        "--out",
+        default=None,
+        help="folder to write metrics and confusion matrices into (default: write nothing; "
+        "evaluating never changes the model's own folder)",
     )
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     return p
@@ -48,14 +51,14 @@ def run(args: argparse.Namespace) -> int:
         data = load_split(store, info.classes, seed=seed, val_fraction=fraction, part=args.split)
     seqs = load_sequences_for(info, data.x, data.y)
     metrics = evaluate_model(model, seqs, info.classes, data.action_steps, onsets=data.onsets)
-    out = Path(args.out) if args.out else Path(args.model) / "evaluation"
-    paths = write_evaluation(out, metrics)
+    paths = write_evaluation(Path(args.out), metrics) if args.out else None
     if args.json:
         doc = {**metrics.to_dict(), "data_hash": data.data_hash, "split": args.split}
         print(json.dumps(doc, indent=2))
         return 0
     print("\n".join(report_lines(metrics, args.split)))
-    print(f"confusion matrices: {paths['confusion_png']}, {paths['confusion_last_png']}")
+    if paths:
+        print(f"confusion matrices: {paths['confusion_png']}, {paths['confusion_last_png']}")
     return 0
 
 

@@ -96,11 +96,18 @@ def create_app(state: ConsoleState) -> FastAPI:
 
     @app.exception_handler(RequestValidationError)
     async def bad_request(_: Request, exc: RequestValidationError) -> JSONResponse:
-        parts = []
-        for e in exc.errors():
-            where = ".".join(str(x) for x in e.get("loc", ()) if x != "body")
-            parts.append(f"{where}: {e.get('msg')}")
-        return JSONResponse({"detail": "; ".join(parts), "errors": exc.errors()}, status_code=422)
+        # Never echo the raw input: it may be bytes (a JSON body sent as another content
+        # type) or NaN/inf, which JSON cannot carry, and the answer would become a 500.
+        errors = [
+            {
+                "loc": [str(x) for x in e.get("loc", ())],
+                "msg": str(e.get("msg", "")),
+                "type": str(e.get("type", "")),
+            }
+            for e in exc.errors()
+        ]
+        parts = [f"{'.'.join(x for x in e['loc'] if x != 'body')}: {e['msg']}" for e in errors]
+        return JSONResponse({"detail": "; ".join(parts), "errors": errors}, status_code=422)
 
     @app.exception_handler(Exception)
     async def unexpected(_: Request, exc: Exception) -> JSONResponse:

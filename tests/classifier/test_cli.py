@@ -47,8 +47,12 @@ def test_train_then_evaluate_on_a_tiny_store(store_dir, tmp_path, capsys):
         "confusion.png",
     ):
         assert (out / name).is_file()
+    before = {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert main(["evaluate", "--model", str(out), "--data", str(store_dir), "--json"]) == 0
     metrics = json.loads(capsys.readouterr().out)
+    # Evaluating reads the model: its folder stays byte-identical without --out.
+    assert {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert not (out / "evaluation").exists()
     assert metrics["acc"] == pytest.approx(summary["validation"]["acc"])
     assert metrics["n_trajectories"] == 4 and len(metrics["confusion"]) == 4
     assert metrics["with_action"] == 4 and len(metrics["confusion_last"]) == 4
@@ -56,8 +60,12 @@ def test_train_then_evaluate_on_a_tiny_store(store_dir, tmp_path, capsys):
     assert metrics["acc_last"] == sum(metrics["confusion_last"][c][c] for c in range(4)) / 4
     assert _expected_ceiling(store_dir, metrics["n_steps"]) == pytest.approx(metrics["ceiling"])
     assert 0.0 <= metrics["acc_after_action"] <= 1.0
-    for name in ("confusion.json", "confusion_last.json", "confusion_last.png"):
-        assert (out / "evaluation" / name).is_file()
+    evaluation = tmp_path / "evaluation"
+    args = ["evaluate", "--model", str(out), "--data", str(store_dir), "--out", str(evaluation)]
+    assert main([*args, "--json"]) == 0
+    capsys.readouterr()
+    for name in ("metrics.json", "confusion.json", "confusion_last.json", "confusion_last.png"):
+        assert (evaluation / name).is_file()
     assert main(["evaluate", "--model", str(out), "--data", str(store_dir)]) == 0
     text = capsys.readouterr().out
     assert f"ceiling (steps after action)    {metrics['ceiling']:.4f}" in text

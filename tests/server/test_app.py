@@ -373,3 +373,16 @@ def test_view_modality_is_shared_and_checked(
     assert console_state.heat_modality == "proximity"
     with client.websocket_connect(LOCAL_WS + "/api/stream") as ws:
         assert ws.receive_json()["view"]["modality"] == "proximity"
+
+
+def test_bodies_json_cannot_echo_get_a_422_not_a_500(client: TestClient) -> None:
+    """A JSON body sent as text/plain, and NaN or inf in a body, are the client's errors:
+    the 422 handler used to echo the raw input (bytes, NaN) and fail with a 500."""
+    for path in ("/api/inject", "/api/poke", "/api/record", "/api/teleop", "/api/train"):
+        r = client.post(path, content=b'{"motion": "push"}', headers={"content-type": "text/plain"})
+        assert r.status_code == 422, (path, r.status_code, r.text)
+        assert r.json()["detail"]
+    for body in (b'{"motion": "push", "force": NaN}', b'{"motion": "push", "force": Infinity}'):
+        r = client.post("/api/inject", content=body, headers={"content-type": "application/json"})
+        assert r.status_code == 422, r.text
+        assert "force" in r.json()["detail"]
