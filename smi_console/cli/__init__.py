@@ -60,6 +60,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SmiError as exc:
         print(f"smi-console {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path the command cannot read or write: one line, no traceback
+        where = f" {exc.filename}" if exc.filename else ""
+        print(
+            f"smi-console {args.command}: error:{where}: {exc.strerror or exc} "
+            "(check that the path exists and is writable)",
+            file=sys.stderr,
+        )
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

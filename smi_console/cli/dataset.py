@@ -208,5 +208,9 @@ def _plot(store: Store, out: str) -> None:
             "dataset plot is not available yet: smi_console.data.plot (from the generator) "
             "is not installed in this version"
         ) from None
+    from pathlib import Path
+
+    if not Path(out).parent.is_dir():
+        raise StoreError(f"the folder {Path(out).parent} does not exist: create it first")
     plot_dataset(store, out)
     print(f"wrote {out}")

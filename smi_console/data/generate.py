@@ -104,6 +104,8 @@ class GenerateConfig:
                     f"prior_seconds must be (min, max) with 0 <= min <= max <= "
                     f"{self.steps / 100.0:g} s, got {self.prior_seconds}"
                 )
+        if self.seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed}")
         if self.workers < 1 or self.steps < 1 or self.warmup < 0:
             raise ConfigError("workers and steps must be >= 1, warmup >= 0")
 

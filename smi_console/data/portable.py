@@ -73,6 +73,10 @@ def export_dataset(
             ~10 % this way (measured) at several times the export time, so it is off by default.
     """
     out = Path(out)
+    if out.is_dir():
+        raise StoreError(f"{out} is a folder: give the export a file name, e.g. {out / 'data.npz'}")
+    if not out.parent.is_dir():
+        raise StoreError(f"the folder {out.parent} does not exist: create it first")
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     clause = "" if include_deleted else "WHERE deleted = 0"
     try:
@@ -224,9 +228,30 @@ def _open_zip(file: Path) -> zipfile.ZipFile:
         raise CorruptFileError(f"{file} is not a readable .npz/zip archive ({exc})") from None
 
 
+# Largest member an import reads whole (metadata.json, the index arrays): about 1 KB a
+# trajectory, so this admits ~60,000 of them and refuses a decompression bomb before it
+# is inflated (a 4 MB file that inflated to 4 GB once took the server to 8 GB).
+MAX_MEMBER_BYTES = 64 * 1024 * 1024
+
+
+def _read_member(zf: zipfile.ZipFile, name: str, file: Path) -> bytes:
+    """A member read whole, refused if it declares more than :data:`MAX_MEMBER_BYTES`.
+
+    zipfile stops at the declared size, so a member that lies about it fails its CRC
+    check instead of inflating further.
+    """
+    size = zf.getinfo(name).file_size  # KeyError when missing, as zf.read
+    if size > MAX_MEMBER_BYTES:
+        raise CorruptFileError(
+            f"{file}: {name} inflates to {size / 1e6:.0f} MB, more than the "
+            f"{MAX_MEMBER_BYTES / 1e6:.0f} MB an export of this format can need (refused)"
+        )
+    return zf.read(name)
+
+
 def _read_metadata(zf: zipfile.ZipFile, file: Path) -> dict[str, Any]:
     try:
-        meta = json.loads(zf.read("metadata.json"))
+        meta = json.loads(_read_member(zf, "metadata.json", file))
     except KeyError:
         raise CorruptFileError(f"{file} has no metadata.json: not an exported dataset") from None
     except (*_READ_ERRORS, UnicodeDecodeError) as exc:
@@ -234,9 +259,14 @@ def _read_metadata(zf: zipfile.ZipFile, file: Path) -> dict[str, Any]:
     if not isinstance(meta, dict) or meta.get("format") != FILE_FORMAT:
         raise CorruptFileError(f"{file} is not an {FILE_FORMAT} file")
     version = meta.get("format_version")
-    if not isinstance(version, int) or version > FILE_VERSION:
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise CorruptFileError(
+            f"{file}: metadata.json has no valid format_version ({version!r}): "
+            "the file is damaged or was not written by `dataset export`"
+        )
+    if version > FILE_VERSION:
         raise SchemaVersionError(
-            f"{file} has format version {version!r}; this smi-console reads up to "
+            f"{file} has format version {version}; this smi-console reads up to "
             f"{FILE_VERSION}: upgrade smi-console"
         )
     entries, store = meta.get("trajectories"), meta.get("store")
@@ -260,7 +290,7 @@ def _check_index_arrays(zf: zipfile.ZipFile, file: Path, entries: list[Any]) -> 
             "ids.npy": [e["id"] for e in entries],
         }
         for name, values in want.items():
-            data = io.BytesIO(zf.read(name))  # reading it whole makes zipfile check the CRC
+            data = io.BytesIO(_read_member(zf, name, file))  # whole: zipfile checks the CRC
             got = np.lib.format.read_array(data, allow_pickle=False).tolist()
             if got != values:
                 raise CorruptFileError(f"{file}: {name} disagrees with metadata.json")

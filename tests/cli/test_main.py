@@ -29,3 +29,19 @@ def test_console_script_runs_as_a_module():
     cmd = [sys.executable, "-m", "smi_console.cli", "--version"]
     r = subprocess.run(cmd, check=False, capture_output=True, text=True)
     assert r.returncode == 0 and "smi-console" in r.stdout
+
+
+def test_bad_paths_and_seeds_get_one_line_not_a_traceback(tmp_path, capsys):
+    from smi_console.cli import main
+
+    cases = [
+        (["generate", "--out", str(tmp_path / "g"), "--seed", "-1"], "non-negative"),
+        # a folder under a file: the command cannot create it
+        (["generate", "--out", str(tmp_path / "f" / "g"), "--per-class", "1",
+          "--classes", "push", "--no-progress"], "writable"),
+    ]  # fmt: skip
+    (tmp_path / "f").write_text("a file, not a folder")
+    for argv, words in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert words in err and "Traceback" not in err and len(err.strip().splitlines()) == 1

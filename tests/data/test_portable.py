@@ -141,7 +141,24 @@ BAD_FILES = {
     "missing-field": (lambda src, dst: _rewrite(src, dst, _meta_edit(lambda m: m["trajectories"][3].pop("side"))), CorruptFileError, "trajectory 3 is incomplete"),
     "wrong-length": (lambda src, dst: _rewrite(src, dst, _meta_edit(_set("trajectories.0.steps", 374))), CorruptFileError, "steps.npy disagrees"),
     "other-format": (lambda src, dst: _rewrite(src, dst, _meta_edit(_set("format", "something-else"))), CorruptFileError, "not an smi-console-dataset"),
+    "no-version": (lambda src, dst: _rewrite(src, dst, _meta_edit(lambda m: m.pop("format_version"))), CorruptFileError, "no valid format_version"),
+    "metadata-bomb": (lambda src, dst: _bomb(src, dst), CorruptFileError, "inflates to"),
 }  # fmt: skip
+
+
+def _bomb(src: Path, dst: Path) -> Path:
+    """metadata.json padded with 80 MB of spaces: a few hundred KB compressed."""
+    pad = b" " * (80 * 1024 * 1024)
+
+    def edit(name: str, data: bytes) -> bytes:
+        return data[:-1] + pad + data[-1:] if name == "metadata.json" else data
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            zout.writestr(item.filename, edit(item.filename, zin.read(item.filename)))
+    with zipfile.ZipFile(dst) as z:
+        assert z.getinfo("metadata.json").compress_size < 1_000_000  # 80 MB inflated
+    return dst
 
 
 @pytest.mark.parametrize("case", list(BAD_FILES))
@@ -170,3 +187,13 @@ def test_round_trip_keeps_odd_lengths_in_a_free_length_store(tmp_path):
         with Store.open(tmp_path / "b") as b:
             assert b.steps is None and [r.steps for r in b.records()] == [3, 500]
             assert b.data_hash() == a.data_hash()
+
+
+def test_export_to_a_folder_or_into_a_missing_one_says_what_to_give(store, tmp_path):
+    out = tmp_path / "exports"
+    out.mkdir()
+    with pytest.raises(StoreError, match="give the export a file name"):
+        export_dataset(store, out)
+    with pytest.raises(StoreError, match="does not exist"):
+        export_dataset(store, out / "missing" / "ds.npz")
+    assert list(out.iterdir()) == []
