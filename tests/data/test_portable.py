@@ -128,6 +128,21 @@ def _write(path: Path, data: bytes) -> Path:
     return path
 
 
+def _bomb(src: Path, dst: Path) -> Path:
+    """metadata.json padded with 80 MB of spaces: a few hundred KB compressed."""
+    pad = b" " * (80 * 1024 * 1024)
+
+    def edit(name: str, data: bytes) -> bytes:
+        return data[:-1] + pad + data[-1:] if name == "metadata.json" else data
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            zout.writestr(item.filename, edit(item.filename, zin.read(item.filename)))
+    with zipfile.ZipFile(dst) as z:
+        assert z.getinfo("metadata.json").compress_size < 1_000_000  # 80 MB inflated
+    return dst
+
+
 BAD_FILES = {
     "truncated": (lambda src, dst: _write(dst, src.read_bytes()[: src.stat().st_size // 2]), CorruptFileError, "not a readable"),
     "truncated-end": (lambda src, dst: _write(dst, src.read_bytes()[:-200]), CorruptFileError, "not a readable"),
@@ -142,23 +157,8 @@ BAD_FILES = {
     "wrong-length": (lambda src, dst: _rewrite(src, dst, _meta_edit(_set("trajectories.0.steps", 374))), CorruptFileError, "steps.npy disagrees"),
     "other-format": (lambda src, dst: _rewrite(src, dst, _meta_edit(_set("format", "something-else"))), CorruptFileError, "not an smi-console-dataset"),
     "no-version": (lambda src, dst: _rewrite(src, dst, _meta_edit(lambda m: m.pop("format_version"))), CorruptFileError, "no valid format_version"),
-    "metadata-bomb": (lambda src, dst: _bomb(src, dst), CorruptFileError, "inflates to"),
+    "metadata-bomb": (_bomb, CorruptFileError, "inflates to"),
 }  # fmt: skip
-
-
-def _bomb(src: Path, dst: Path) -> Path:
-    """metadata.json padded with 80 MB of spaces: a few hundred KB compressed."""
-    pad = b" " * (80 * 1024 * 1024)
-
-    def edit(name: str, data: bytes) -> bytes:
-        return data[:-1] + pad + data[-1:] if name == "metadata.json" else data
-
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            zout.writestr(item.filename, edit(item.filename, zin.read(item.filename)))
-    with zipfile.ZipFile(dst) as z:
-        assert z.getinfo("metadata.json").compress_size < 1_000_000  # 80 MB inflated
-    return dst
 
 
 @pytest.mark.parametrize("case", list(BAD_FILES))
