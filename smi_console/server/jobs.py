@@ -14,6 +14,7 @@ import importlib
 import multiprocessing as mp
 import os
 import queue
+import shutil
 import threading
 import time
 import traceback
@@ -39,7 +40,11 @@ def _resolve(target: str) -> Callable[..., dict[str, Any]]:
 
 
 def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int, str]) -> None:
-    """Child-process entry: lower priority, bounded threads, run the trainer, report."""
+    """Child-process entry: lower priority, bounded threads, run the trainer, report.
+
+    The trainer stops at its next batch once the server is gone, whatever killed it, and
+    the unfinished model folder is removed.
+    """
     threads, nice, priority = limits
     try:  # at least ``nice``, whatever niceness the spawning thread had (the console's -5)
         os.setpriority(os.PRIO_PROCESS, 0, max(os.getpriority(os.PRIO_PROCESS, 0), nice))
@@ -54,9 +59,20 @@ def _entry(target: str, args: tuple, q: Any, cancel: Any, limits: tuple[int, int
         torch.set_num_threads(threads)
     except ImportError:
         pass
+    parent = os.getppid()
+
+    def orphaned() -> bool:  # the server died (however: kill -9 too): we were re-parented
+        return os.getppid() != parent
+
+    def cancelled() -> bool:
+        return cancel.is_set() or orphaned()
+
     try:
         fn = _resolve(target)
-        metrics = fn(*args, report=lambda d: q.put(("progress", dict(d))), cancelled=cancel.is_set)
+        metrics = fn(*args, report=lambda d: q.put(("progress", dict(d))), cancelled=cancelled)
+        if orphaned():  # nobody will register it: leave no model folder behind
+            shutil.rmtree(args[1], ignore_errors=True)
+            return
         if cancel.is_set():
             q.put(("cancelled", None))
         else:

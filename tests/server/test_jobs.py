@@ -90,3 +90,58 @@ def test_a_cancelled_retrain_leaves_no_version(training) -> None:
     assert s["state"] == "cancelled"
     assert client.get("/api/models").json()["items"] == []
     assert client.post("/api/train/cancel").status_code == 400
+
+
+_SERVER = """
+import sys, time
+from pathlib import Path
+from smi_console.server import ModelRegistry, TrainingJobs
+from tests.server.conftest import fill_store
+
+root = Path(sys.argv[1])
+fill_store(root / "data", ("push", "pull", "no-touch"), per_class=5).close()
+jobs = TrainingJobs(ModelRegistry(root / "models"), priority="nice")
+jobs.start(root / "data", {"epochs": 100000, "hidden": 16, "fine_tune": False})
+while jobs.status()["epoch"] < 1:
+    time.sleep(0.1)
+print(jobs._proc.pid, jobs.status()["version"], flush=True)
+time.sleep(600)
+"""
+
+
+def test_a_retrain_dies_with_its_server_and_leaves_no_model_folder(tmp_path: Path) -> None:
+    """kill -9 of the server during a retrain: the training process stops within a few
+    batches (it used to run on at ~95 % of a core) and removes its unfinished folder."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    server = subprocess.Popen(
+        [sys.executable, "-c", _SERVER, str(tmp_path)],
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).resolve().parents[2],
+    )
+    try:
+        pid, version = server.stdout.readline().split()
+        child = int(pid)
+        folder = tmp_path / "models" / version
+        assert folder.is_dir()
+        os.kill(server.pid, signal.SIGKILL)
+        server.wait(10)
+        t0 = time.monotonic()
+        while _alive(child):
+            assert time.monotonic() - t0 < 60, "the training process outlived its server"
+            time.sleep(0.2)
+        assert not folder.exists()
+    finally:
+        server.kill()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] != "Z"  # a zombie has exited
+    except FileNotFoundError:
+        return False
