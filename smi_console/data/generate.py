@@ -214,6 +214,25 @@ def run_job(
     raise SimulationError(f"job {job.index} ({job.label}) failed {MAX_ATTEMPTS} times: {error}")
 
 
+def _not_yet_stored(jobs: Sequence[Job], config: GenerateConfig, store: Any) -> list[Job]:
+    """The jobs whose trajectory the store does not hold yet (deleted ones count as held).
+
+    A generated trajectory is known by its seed (the job's, or a retry's derived one), its
+    class, side, operator and support: the same job always makes the same trajectory.
+    """
+    held = {
+        (r.meta.seed, r.label, r.side, r.meta.operator, r.meta.support)
+        for r in store.records(include_deleted=True)
+        if r.meta.source == "sim"
+    }
+    out = []
+    for job in jobs:
+        seeds = [job.seed] + [_derived_seed(job.seed, a) for a in range(1, MAX_ATTEMPTS)]
+        if not any((s, job.label, job.side, job.operator, config.support) in held for s in seeds):
+            out.append(job)
+    return out
+
+
 def _derived_seed(seed: int, attempt: int) -> int:
     return int(np.random.SeedSequence([seed, attempt]).generate_state(1)[0])
 
@@ -314,18 +333,23 @@ class GenerateSummary:
             that were simulated again from a derived seed (``params["attempt"] > 0``).
         simulations: simulations run in all (trajectories plus retries).
         seconds: wall time of the run (s).
+        skipped: planned trajectories already in the store (a rerun after a crash
+            generates only the missing ones).
     """
 
     ids: tuple[int, ...]
     retried: tuple[int, ...]
     simulations: int
     seconds: float
+    skipped: int = 0
 
     def __str__(self) -> str:
         n = len(self.ids)
         rate = n / self.seconds if self.seconds > 0 else float("nan")
         text = f"{n} trajectories in {self.seconds:.1f} s ({rate:.2f} traj/s), "
         text += f"{len(self.retried)} retried after a MuJoCo instability"
+        if self.skipped:
+            text += f", {self.skipped} skipped (already in the store)"
         if self.retried:
             shown = ", ".join(str(j) for j in self.retried[:10])
             text += f" (jobs {shown}{', ...' if len(self.retried) > 10 else ''})"
@@ -353,12 +377,21 @@ def generate_dataset(
     from smi_console.data.store import Store
 
     t0 = time.perf_counter()
-    jobs = plan_jobs(config)
     ids: list[int] = []
     retried: list[int] = []
     simulations = 0
     pending: list[tuple[np.ndarray, TrajectoryMeta]] = []
-    with Store.create(Path(out), exist_ok=True) as store:
+    with Store.create(Path(out), exist_ok=True, steps=config.steps) as store:
+        planned = plan_jobs(config)
+        jobs = _not_yet_stored(planned, config, store)
+        if len(jobs) < len(planned):
+            log.warning(
+                "generate: %d of the %d planned trajectories are already in %s (same seed, "
+                "class, side, operator and support): skipped",
+                len(planned) - len(jobs),
+                len(planned),
+                out,
+            )
         bar = tqdm(total=len(jobs), unit="traj", disable=not progress, desc="generate")
         for job, item in zip(jobs, iter_generate(config, jobs), strict=True):
             attempt = int(item[1].params.get("attempt", 0))
@@ -374,7 +407,9 @@ def generate_dataset(
         if pending:
             ids += store.append_many(pending)
         bar.close()
-    summary = GenerateSummary(tuple(ids), tuple(retried), simulations, time.perf_counter() - t0)
+    summary = GenerateSummary(
+        tuple(ids), tuple(retried), simulations, time.perf_counter() - t0, len(planned) - len(jobs)
+    )
     if retried:
         log.warning("generate: %s", summary)
     return summary

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 import os
 import shutil
 import sqlite3
@@ -44,6 +45,7 @@ FILE_FORMAT = "smi-console-dataset"
 # Bump when the file layout changes; importers refuse newer versions. An optional new
 # trajectory key is not a layout change: ``action_step`` came without a bump, since
 # files without it import as None and older importers ignore keys they do not know.
+log = logging.getLogger(__name__)
 FILE_VERSION = 1
 _READ_ERRORS = (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, EOFError, OSError, ValueError)
 
@@ -114,7 +116,8 @@ def import_dataset(
         include_deleted: also import trajectories flagged deleted (flag kept).
 
     Returns:
-        The new ids, in file order (skipped deleted ones excluded).
+        The new ids, in file order. Deleted ones left out, and trajectories the store
+        already holds (the same signals and label), are skipped; the latter are logged.
 
     Raises:
         CorruptFileError: the file is truncated, damaged or not an exported dataset.
@@ -127,7 +130,8 @@ def import_dataset(
         _check_index_arrays(zf, file, entries)
         with store._write("importing") as conn:
             keep_ids = conn.execute("SELECT COUNT(*) FROM trajectories").fetchone()[0] == 0
-            new_ids = []
+            held = set(conn.execute("SELECT signal_sha256, label FROM trajectories").fetchall())
+            new_ids, skipped = [], 0
             for i, (rec, raw) in enumerate(zip(records, _signals(zf, file, entries), strict=True)):
                 if rec.deleted and not include_deleted:
                     continue
@@ -136,8 +140,20 @@ def import_dataset(
                     raise CorruptFileError(
                         f"{file}: trajectory {rec.id} does not match its SHA-256"
                     )
+                if (row.sha256, rec.label) in held:  # already here: never twice
+                    skipped += 1
+                    continue
+                held.add((row.sha256, rec.label))
                 tid = rec.id if keep_ids else None
                 new_ids.append(insert(conn, row, tid=tid, deleted=rec.deleted))
+    if skipped:
+        log.warning(
+            "import: %d of the %d trajectories in %s are already in the store (same signals "
+            "and label): skipped",
+            skipped,
+            len(records),
+            file.name,
+        )
     return new_ids
 
 

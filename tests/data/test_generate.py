@@ -216,3 +216,18 @@ def test_the_default_plan_leaves_most_steps_to_the_target():
     for family, d in delays.items():
         assert np.median(d) <= 0.25, family
     assert max(delays["no"]) == 0.0  # leaving the patch is no-touch's action
+
+
+def test_a_rerun_generates_only_what_is_missing_and_says_what_it_skipped(tmp_path, caplog):
+    """Rerunning generate after a crash used to re-append identical trajectories."""
+    config = replace(SHORT, classes=("push", "pull"), per_class=2)
+    first = generate_dataset(replace(config, per_class=1), tmp_path, progress=False)
+    assert len(first.ids) == 2 and first.skipped == 0
+    with caplog.at_level(logging.WARNING):
+        second = generate_dataset(config, tmp_path, progress=False)
+    assert second.skipped == 2 and len(second.ids) == 2
+    assert "already in" in caplog.text and "2 skipped" in str(second)
+    with Store.open(tmp_path, readonly=True) as store:
+        sigs = [store.get(r.id).signals.tobytes() for r in store.records()]
+    assert len(sigs) == 4 and len(set(sigs)) == 4
+    assert generate_dataset(config, tmp_path, progress=False).ids == ()

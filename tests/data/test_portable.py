@@ -65,11 +65,22 @@ def test_import_can_mark_sources_imported_and_drop_deleted(store, exported, tmp_
         assert copy.counts("source") == {"sim": 0, "recorded": 0, "imported": 11}
 
 
-def test_import_into_a_non_empty_store_gives_new_ids(store, exported):
-    ids = import_dataset(exported, store)
-    assert ids == list(range(13, 25))
-    assert store.get(13).signals.tobytes() == store.get(1).signals.tobytes()
-    assert store.record(19).deleted and store.check().ok
+def test_import_into_a_non_empty_store_gives_new_ids(store, exported, tmp_path):
+    with Store.create(tmp_path / "other") as other:
+        other.append(*synthetic(99))
+        ids = import_dataset(exported, other)
+        assert ids == list(range(2, 14))
+        assert other.get(2).signals.tobytes() == store.get(1).signals.tobytes()
+        assert other.record(8).deleted and other.check().ok
+
+
+def test_importing_what_the_store_holds_adds_nothing_and_says_so(store, exported, caplog):
+    """Importing the same export twice used to double the data."""
+    before = snapshot(store)
+    with caplog.at_level("WARNING"):
+        assert import_dataset(exported, store) == []
+    assert snapshot(store) == before
+    assert "12 trajectories" in caplog.text and "skipped" in caplog.text
 
 
 def test_export_leaves_no_temporary_file_behind(store, exported):
