@@ -183,18 +183,19 @@ def test_one_patch_is_one_undo_step(client: TestClient, console_state: ConsoleSt
     assert client.get(f"/api/trajectories/{tid}").json()["record"]["tags"] == ["correction"]
 
 
-def test_export_then_import_doubles_the_dataset(
+def test_export_then_import_into_the_same_store_adds_nothing_twice(
     client: TestClient, console_state: ConsoleState
 ) -> None:
+    """Importing the store's own export used to double the data (issue 16)."""
     _one(client, console_state)
     blob = client.get("/api/export").content
     assert blob[:2] == b"PK"  # a zip (.npz)
     console_state.config = type(console_state.config)(port=0, viser=False)  # default upload limit
     r = client.post("/api/import", content=blob)
     assert r.status_code == 200, r.text
-    assert r.json()["imported"] == 1
+    assert r.json()["imported"] == 0
     items = client.get("/api/trajectories").json()["items"]
-    assert sorted(i["source"] for i in items) == ["imported", "recorded"]
+    assert [i["source"] for i in items] == ["recorded"]
 
 
 def test_oversized_and_corrupt_uploads_are_refused_without_touching_the_store(
