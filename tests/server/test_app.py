@@ -387,3 +387,18 @@ def test_bodies_json_cannot_echo_get_a_422_not_a_500(client: TestClient) -> None
         r = client.post("/api/inject", content=body, headers={"content-type": "application/json"})
         assert r.status_code == 422, r.text
         assert "force" in r.json()["detail"]
+
+
+def test_unknown_fields_and_coerced_types_are_refused_naming_them(client: TestClient) -> None:
+    """`{"cell": false}` and `{"enabled": 0}` used to be coerced and accepted, and unknown
+    fields were ignored (a PATCH `{"bogus": 1}` answered 200)."""
+    r = client.post("/api/poke", json={"patch": "left", "cell": False})
+    assert r.status_code == 422 and "cell" in r.json()["detail"]
+    r = client.post("/api/teleop", json={"enabled": 0})
+    assert r.status_code == 422 and "enabled" in r.json()["detail"]
+    r = client.post("/api/inject", json={"motion": "push", "bogus": 1})
+    assert r.status_code == 422 and "bogus" in r.json()["detail"]
+    r = client.patch("/api/trajectories/1", json={"bogus": 1})
+    assert r.status_code == 422 and "bogus" in r.json()["detail"]
+    r = client.post("/api/inject", json={"motion": "push", "force": 1})  # an int is a number
+    assert r.status_code == 200, r.text

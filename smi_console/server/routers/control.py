@@ -5,9 +5,10 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Depends
-from pydantic import BaseModel, Field
+from pydantic import Field
 
 from smi_console.server import live
+from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import N_CELLS
@@ -15,7 +16,7 @@ from smi_console.skin.frame import N_CELLS
 router = APIRouter(prefix="/api", tags=["control"])
 
 
-class InjectRequest(BaseModel):
+class InjectRequest(Body):
     """A motion for the simulated operator hand."""
 
     patch: Literal["left", "right", "both"] = "right"
@@ -26,14 +27,14 @@ class InjectRequest(BaseModel):
     hold: bool = False
 
 
-class PokeRequest(BaseModel):
+class PokeRequest(Body):
     """A short press on one cell."""
 
     patch: Literal["left", "right"]
     cell: int = Field(ge=0, le=N_CELLS - 1)
 
 
-class TeleopRequest(BaseModel):
+class TeleopRequest(Body):
     """Teleoperation on or off."""
 
     enabled: bool

@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 from fastapi import APIRouter, Depends
-from pydantic import BaseModel, Field
+from pydantic import Field
 
 from smi_console.classes import CLASS_SLUGS, display_name
 from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES, view_json
+from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import CHANNELS, N_CELLS, RATE_HZ, TRAJECTORY_STEPS
@@ -86,7 +87,7 @@ def layout() -> dict[str, Any]:
     return out
 
 
-class ViewRequest(BaseModel):
+class ViewRequest(Body):
     """Settings of the live views shared by every page and the 3D view."""
 
     modality: str = Field(description="heatmap modality: force, proximity, acceleration, combined")

@@ -5,9 +5,10 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Depends, HTTPException
-from pydantic import BaseModel, Field
+from pydantic import Field
 
 from smi_console.server.recorder import save_frames, start_recording
+from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state, need
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import TRAJECTORY_STEPS
@@ -17,14 +18,14 @@ router = APIRouter(prefix="/api", tags=["record"])
 Patch = Literal["left", "right", "both", "auto"]
 
 
-class RecordRequest(BaseModel):
+class RecordRequest(Body):
     """Record the next 375 steps."""
 
     label: str | None = Field(None, description="class slug; default: the last injected motion")
     patch: Patch = Field("auto", description="auto = the patches of the last injection")
 
 
-class WrongRequest(BaseModel):
+class WrongRequest(Body):
     """Save the last 3.75 s with the correct label."""
 
     label: str = Field(description="the class that was really performed")

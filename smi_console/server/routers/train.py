@@ -5,15 +5,16 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Depends
-from pydantic import BaseModel, Field
+from pydantic import Field
 
+from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state, need
 from smi_console.server.state import ConsoleState
 
 router = APIRouter(prefix="/api", tags=["train"])
 
 
-class TrainRequest(BaseModel):
+class TrainRequest(Body):
     """Options of a retrain (small defaults keep it quick on a laptop)."""
 
     epochs: int = Field(20, ge=1, le=1000)

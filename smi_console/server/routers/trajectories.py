@@ -7,9 +7,10 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from fastapi import APIRouter, Depends, Path, Query
-from pydantic import BaseModel, Field
+from pydantic import Field
 
 from smi_console.classes import CLASS_SLUGS
+from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state, need
 from smi_console.server.state import ConsoleState
 from smi_console.server.suggest import suggestions
@@ -19,7 +20,7 @@ router = APIRouter(prefix="/api", tags=["trajectories"])
 TrajectoryId = Annotated[int, Path(ge=1, le=2**63 - 1, description="trajectory id (SQLite rowid)")]
 
 
-class PatchRequest(BaseModel):
+class PatchRequest(Body):
     """Changes to one trajectory."""
 
     label: str | None = Field(None, description="new class slug")
