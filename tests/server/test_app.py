@@ -207,6 +207,8 @@ def test_oversized_and_corrupt_uploads_are_refused_without_touching_the_store(
     assert r.status_code == 413 and "limit" in r.json()["detail"]
     r = client.post("/api/import", content=b"PK\x03\x04 not really a zip")
     assert 400 <= r.status_code < 500
+    # the message names the upload, not the server's temporary file
+    assert "the uploaded file" in r.json()["detail"] and "smi-import-" not in r.json()["detail"]
     assert client.post("/api/import", content=b"").status_code == 400
     assert client.get("/api/trajectories").json() == before
 

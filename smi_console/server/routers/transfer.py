@@ -11,6 +11,7 @@ from fastapi.responses import FileResponse
 from starlette.background import BackgroundTask
 from starlette.concurrency import run_in_threadpool
 
+from smi_console.errors import SmiError
 from smi_console.server import transfer
 from smi_console.server.routers.deps import get_state, need
 from smi_console.server.state import ConsoleState
@@ -59,5 +60,9 @@ async def import_(request: Request, state: ConsoleState = Depends(get_state)) ->
                 state.revs.store += 1
                 return ids
 
-        ids = await run_in_threadpool(_import)
+        try:
+            ids = await run_in_threadpool(_import)
+        except SmiError as exc:  # say "the uploaded file", not the server's temporary path
+            exc.args = (str(exc).replace(str(path), "the uploaded file"),)
+            raise
     return {"imported": len(ids), "ids": ids, "bytes": size}
