@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -45,6 +46,13 @@ def run(args: argparse.Namespace) -> int:
     from smi_console.data.store import Store
 
     model, info = load_model(args.model)
+    done, planned = info.metrics.get("epochs"), info.train.get("epochs")
+    if isinstance(done, int) and isinstance(planned, int) and done < planned:
+        print(
+            f"note: {args.model} is an unfinished run: training stopped at epoch {done} of "
+            f"{planned} (interrupted or cancelled; `smi-console train --resume` continues it)",
+            file=sys.stderr,
+        )
     seed = int(info.train.get("seed", 0))
     fraction = float(info.train.get("val_fraction", 0.2))
     with Store.open(args.data, readonly=True) as store:

@@ -128,3 +128,17 @@ def test_the_cli_and_the_console_train_through_one_pipeline(store_dir, tmp_path,
     for key in ("acc", "ceiling", "acc_after_action", "acc_last"):
         assert result[key] == summary["validation"][key], key
     assert a["validation"]["confusion"] == b["validation"]["confusion"] == result["confusion"]
+
+
+def test_evaluate_says_when_a_model_is_an_unfinished_run(store_dir, tmp_path, capsys):
+    from smi_console.classifier.checkpoint import update_metrics
+
+    out = tmp_path / "model"
+    args = ["train", "--data", str(store_dir), "--out", str(out), "--epochs", "2", "--json"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert main(["evaluate", "--model", str(out), "--data", str(store_dir), "--json"]) == 0
+    assert "unfinished" not in capsys.readouterr().err
+    update_metrics(out, {"epochs": 1})  # as a run interrupted after its first epoch leaves it
+    assert main(["evaluate", "--model", str(out), "--data", str(store_dir), "--json"]) == 0
+    assert "stopped at epoch 1 of 2" in capsys.readouterr().err
