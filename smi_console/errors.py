@@ -48,6 +48,11 @@ class StoreError(SmiError, RuntimeError):
     """The dataset store rejected an operation; nothing was changed."""
 
 
+class StateConflictError(StoreError):
+    """The request conflicts with the store's current state (a deleted trajectory, a store
+    that already exists): HTTP 409."""
+
+
 class CorruptFileError(StoreError):
     """A file is truncated, corrupt or not what it claims to be."""
 

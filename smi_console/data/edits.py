@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from smi_console.data.records import Edit, check_tag
-from smi_console.errors import StoreError, UnknownNameError
+from smi_console.errors import StateConflictError, StoreError, UnknownNameError
 
 
 def _row(conn: sqlite3.Connection, tid: int) -> tuple[str, int]:
@@ -44,7 +44,9 @@ def _log(
 
 def _require_live(tid: int, deleted: int, what: str) -> None:
     if deleted:
-        raise StoreError(f"cannot {what} trajectory {tid}: it is deleted (undo or restore first)")
+        raise StateConflictError(
+            f"cannot {what} trajectory {tid}: it is deleted (undo or restore first)"
+        )
 
 
 def relabel(conn: sqlite3.Connection, tid: int, label: str) -> None:
@@ -89,7 +91,7 @@ def set_deleted(conn: sqlite3.Connection, tid: int, deleted: bool) -> None:
     _, now = _row(conn, tid)
     if bool(now) == deleted:
         state = "already deleted" if deleted else "not deleted"
-        raise StoreError(f"trajectory {tid} is {state}")
+        raise StateConflictError(f"trajectory {tid} is {state}")
     conn.execute("UPDATE trajectories SET deleted = ? WHERE id = ?", (int(deleted), int(tid)))
     _log(conn, "delete" if deleted else "restore", tid, {"deleted": now}, {"deleted": int(deleted)})
 

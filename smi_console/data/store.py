@@ -54,6 +54,7 @@ from smi_console.data.schema import (
 )
 from smi_console.errors import (
     ShapeError,
+    StateConflictError,
     StoreError,
     check_choice,
 )
@@ -101,7 +102,9 @@ class Store(StoreConnection):
         if db_path(path).exists():
             if exist_ok:
                 return cls.open(path)
-            raise StoreError(f"a store already exists in {path} (open it, or pass exist_ok=True)")
+            raise StateConflictError(
+                f"a store already exists in {path} (open it, or pass exist_ok=True)"
+            )
         leftovers = [p.name for p in path.iterdir()] if path.is_dir() else []
         if (path.exists() and not path.is_dir()) or set(leftovers) - {CREATING_NAME}:
             raise StoreError(f"{path} exists and is not an empty directory")

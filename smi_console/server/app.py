@@ -19,6 +19,7 @@ from smi_console.errors import (
     InvalidFrameError,
     ModelError,
     SmiError,
+    StateConflictError,
     StoreError,
     TrainingError,
     UnknownNameError,
@@ -47,14 +48,14 @@ _NOT_FOUND_KINDS = ("trajectory", "id", "model version")
 
 
 def _status_for(exc: SmiError) -> int:
-    if isinstance(exc, JobBusyError | RecordingBusyError):
+    if isinstance(exc, JobBusyError | RecordingBusyError | StateConflictError):
         return 409
     if isinstance(exc, UnknownNameError):
         return 404 if any(k in exc.kind for k in _NOT_FOUND_KINDS) else 422
     if isinstance(exc, InvalidFrameError | ConfigError):
         return 422
     if isinstance(exc, StoreError | ModelError | TrainingError):
-        return 409 if "already" in str(exc) else 400
+        return 400
     return 400
 
 

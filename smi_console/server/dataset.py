@@ -18,7 +18,7 @@ import numpy as np
 from smi_console.classes import CLASS_SLUGS
 from smi_console.data.meta import TrajectoryMeta
 from smi_console.data.records import check_tag
-from smi_console.errors import StoreError, UnknownNameError
+from smi_console.errors import StateConflictError, UnknownNameError
 
 T = TypeVar("T")
 
@@ -115,7 +115,8 @@ class Dataset:
 
         Raises:
             UnknownNameError: unknown id, class or a removed tag the trajectory lacks.
-            StoreError: the trajectory is deleted or an added tag is invalid.
+            StateConflictError: the trajectory is deleted.
+            StoreError: an added tag is invalid.
         """
 
         def _edit() -> dict[str, Any]:
@@ -124,7 +125,7 @@ class Dataset:
             if label is None and not add_tags and not remove_tags:
                 return record_json(rec)
             if getattr(rec, "deleted", False):
-                raise StoreError(
+                raise StateConflictError(
                     f"cannot edit trajectory {trajectory_id}: it is deleted (undo first)"
                 )
             if label is not None and label not in CLASS_SLUGS:

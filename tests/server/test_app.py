@@ -404,3 +404,16 @@ def test_unknown_fields_and_coerced_types_are_refused_naming_them(client: TestCl
     assert r.status_code == 422 and "bogus" in r.json()["detail"]
     r = client.post("/api/inject", json={"motion": "push", "force": 1})  # an int is a number
     assert r.status_code == 200, r.text
+
+
+def test_conflicts_are_409_by_their_type_whatever_the_message(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    """Deleting a deleted trajectory and restoring a live one are both conflicts with the
+    store's state (the status used to depend on the word "already" in the message)."""
+    _one(client, console_state)
+    tid = client.get("/api/trajectories").json()["items"][0]["id"]
+    assert client.delete(f"/api/trajectories/{tid}").status_code == 200
+    assert client.delete(f"/api/trajectories/{tid}").status_code == 409
+    r = client.patch(f"/api/trajectories/{tid}", json={"label": "pull"})
+    assert r.status_code == 409 and "deleted" in r.json()["detail"]
