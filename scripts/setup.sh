@@ -21,6 +21,6 @@ target="."
 .venv/bin/python -m pip install -q torch==2.13.0
 .venv/bin/python -m pip install -q $target
 if [ "$dev" = 1 ]; then
-  .venv/bin/python -m pip install -q "pytest>=8" "ruff>=0.6" "httpx>=0.27" "playwright>=1.45" "ray>=2.30,<3"
+  .venv/bin/python -m pip install -q "pytest>=8" "ruff>=0.6" "httpx>=0.27" "playwright>=1.45" "ray>=2.30,<3" "schemathesis>=4.3,<5"
 fi
 echo "installed: $(.venv/bin/smi-console --version)"

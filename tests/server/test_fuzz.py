@@ -1,0 +1,62 @@
+"""The API fuzzed from its own OpenAPI schema (schemathesis): no answer is a server error.
+
+Valid requests (positive) and invalid ones (negative: wrong types, missing or extra
+fields, out-of-range values) for every operation. Bounded: a few dozen requests per
+operation, so the run takes well under a minute. It guards what a schema-valid client
+can send; the malformed bodies schemathesis does not produce (a JSON body under another
+content type, NaN) have their own tests in test_app.py.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+schemathesis = pytest.importorskip("schemathesis")
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis.errors import Unsatisfiable  # noqa: E402
+from schemathesis import GenerationMode  # noqa: E402
+
+from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConfig  # noqa: E402
+from smi_console.server.app import create_app  # noqa: E402
+from smi_console.server.dataset import Dataset  # noqa: E402
+
+HOST = {"host": "127.0.0.1:8000"}  # a loopback Host: the console's Host guard lets it in
+EXAMPLES = 15  # per operation and mode
+
+
+def test_no_generated_request_gets_a_server_error(tmp_path: Path) -> None:
+    loop = IdleLoop()
+    loop.start()
+    ds = Dataset(tmp_path / "data")
+    state = ConsoleState(
+        ServerConfig(port=0, viser=False, max_upload_bytes=64 * 1024),
+        loop,
+        dataset=ds,
+        registry=ModelRegistry(tmp_path / "models"),
+    )
+    try:
+        schema = schemathesis.openapi.from_asgi("/openapi.json", create_app(state), headers=HOST)
+        failures: list[str] = []
+        operations = [r.ok() for r in schema.get_all_operations()]
+        assert len(operations) > 20, "the schema lists the console's routes"
+        for op, mode in [(op, m) for op in operations for m in GenerationMode]:
+
+            @given(case=op.as_strategy(mode))
+            @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+            def run(case) -> None:
+                response = case.call(headers=HOST)
+                code = response.status_code
+                # 503 is the console saying a part is off here (no trainer in this console)
+                if code >= 500 and not (code == 503 and "not available" in response.text):
+                    failures.append(f"{op.method.upper()} {op.path}: {code} {response.text[:120]}")
+
+            try:
+                run()
+            except Unsatisfiable:  # nothing to break in it (a negative of no parameters)
+                assert mode is GenerationMode.NEGATIVE
+        assert not failures, "\n".join(failures[:10])
+    finally:
+        loop.stop()
+        ds.close()
