@@ -417,3 +417,24 @@ def test_conflicts_are_409_by_their_type_whatever_the_message(
     assert client.delete(f"/api/trajectories/{tid}").status_code == 409
     r = client.patch(f"/api/trajectories/{tid}", json={"label": "pull"})
     assert r.status_code == 409 and "deleted" in r.json()["detail"]
+
+
+def test_the_schema_declares_the_errors_the_api_gives_and_they_match(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    """400/404/409/422/503 were undeclared, and the declared 422 said `detail` is an array
+    where the API sends one line (issue 16)."""
+    from smi_console.server.routers.errors import ErrorBody, ValidationErrorBody
+
+    doc = client.get("/openapi.json").json()
+    for path, ops in doc["paths"].items():
+        if not path.startswith("/api/") or path == "/api/stream":
+            continue
+        for method, op in ops.items():
+            assert {"400", "404", "409", "422", "503"} <= set(op["responses"]), (method, path)
+    assert "HTTPValidationError" not in doc["components"]["schemas"]
+    r = client.post("/api/inject", json={"motion": "push", "force": 50})
+    ValidationErrorBody.model_validate(r.json())
+    r = client.get("/api/trajectories/9999")
+    assert r.status_code == 404
+    ErrorBody.model_validate(r.json())

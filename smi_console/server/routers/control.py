@@ -10,10 +10,11 @@ from pydantic import Field
 from smi_console.server import live
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import N_CELLS
 
-router = APIRouter(prefix="/api", tags=["control"])
+router = APIRouter(prefix="/api", tags=["control"], responses=ERROR_RESPONSES)
 
 
 class InjectRequest(Body):

@@ -14,11 +14,12 @@ from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES, view_json
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import CHANNELS, N_CELLS, RATE_HZ, TRAJECTORY_STEPS
 from smi_console.skin.layout import CELL_RADIUS_M, patch_layout
 
-router = APIRouter(prefix="/api", tags=["status"])
+router = APIRouter(prefix="/api", tags=["status"], responses=ERROR_RESPONSES)
 
 OPERATORS_FALLBACK: tuple[str, ...] = ("default",)
 

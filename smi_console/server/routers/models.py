@@ -11,9 +11,10 @@ from smi_console.errors import ModelError
 from smi_console.server import live
 from smi_console.server.registry import ModelVersion
 from smi_console.server.routers.deps import get_state, need
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 
-router = APIRouter(prefix="/api", tags=["models"])
+router = APIRouter(prefix="/api", tags=["models"], responses=ERROR_RESPONSES)
 
 
 def load_classifier(model_dir: str) -> Any:

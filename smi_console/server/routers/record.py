@@ -10,10 +10,11 @@ from pydantic import Field
 from smi_console.server.recorder import save_frames, start_recording
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state, need
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import TRAJECTORY_STEPS
 
-router = APIRouter(prefix="/api", tags=["record"])
+router = APIRouter(prefix="/api", tags=["record"], responses=ERROR_RESPONSES)
 
 Patch = Literal["left", "right", "both", "auto"]
 

@@ -9,9 +9,10 @@ from pydantic import Field
 
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state, need
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 
-router = APIRouter(prefix="/api", tags=["train"])
+router = APIRouter(prefix="/api", tags=["train"], responses=ERROR_RESPONSES)
 
 
 class TrainRequest(Body):

@@ -12,10 +12,11 @@ from pydantic import Field
 from smi_console.classes import CLASS_SLUGS
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state, need
+from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.state import ConsoleState
 from smi_console.server.suggest import suggestions
 
-router = APIRouter(prefix="/api", tags=["trajectories"])
+router = APIRouter(prefix="/api", tags=["trajectories"], responses=ERROR_RESPONSES)
 
 TrajectoryId = Annotated[int, Path(ge=1, le=2**63 - 1, description="trajectory id (SQLite rowid)")]
 

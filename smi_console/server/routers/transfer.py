@@ -14,9 +14,10 @@ from starlette.concurrency import run_in_threadpool
 from smi_console.errors import SmiError
 from smi_console.server import transfer
 from smi_console.server.routers.deps import get_state, need
+from smi_console.server.routers.errors import ERROR_RESPONSES, ErrorBody
 from smi_console.server.state import ConsoleState
 
-router = APIRouter(prefix="/api", tags=["export/import"])
+router = APIRouter(prefix="/api", tags=["export/import"], responses=ERROR_RESPONSES)
 
 
 @router.get("/export", summary="Download the dataset as one portable file")
@@ -34,7 +35,11 @@ def export(state: ConsoleState = Depends(get_state)) -> FileResponse:
     return FileResponse(out, filename=out.name, background=BackgroundTask(_cleanup))
 
 
-@router.post("/import", summary="Import an exported .npz (raw request body; 413 when too big)")
+@router.post(
+    "/import",
+    summary="Import an exported .npz (raw request body; 413 when too big)",
+    responses={413: {"model": ErrorBody, "description": "the upload exceeds the size limit"}},
+)
 async def import_(request: Request, state: ConsoleState = Depends(get_state)) -> dict[str, Any]:
     """Stream the request body to a temporary file, refusing more than ``max_upload_bytes``."""
     need(state.dataset, "the trajectory store")
