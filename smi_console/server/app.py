@@ -93,7 +93,11 @@ def create_app(state: ConsoleState) -> FastAPI:
 
     @app.exception_handler(SmiError)
     async def smi_error(_: Request, exc: SmiError) -> JSONResponse:
-        return JSONResponse({"detail": str(exc)}, status_code=_status_for(exc))
+        status = _status_for(exc)
+        body: dict[str, object] = {"detail": str(exc)}
+        if status == 422:  # the declared shape of every 422 (a value, not a field, was wrong)
+            body["errors"] = []
+        return JSONResponse(body, status_code=status)
 
     @app.exception_handler(RequestValidationError)
     async def bad_request(_: Request, exc: RequestValidationError) -> JSONResponse:

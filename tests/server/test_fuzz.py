@@ -1,4 +1,5 @@
-"""The API fuzzed from its own OpenAPI schema (schemathesis): no answer is a server error.
+"""The API fuzzed from its own OpenAPI schema (schemathesis): no answer is a server error,
+and every answer has a declared status and the declared body.
 
 Valid requests (positive) and invalid ones (negative: wrong types, missing or extra
 fields, out-of-range values) for every operation. Bounded: a few dozen requests per
@@ -17,6 +18,10 @@ schemathesis = pytest.importorskip("schemathesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis.errors import Unsatisfiable  # noqa: E402
 from schemathesis import GenerationMode  # noqa: E402
+from schemathesis.checks import (  # noqa: E402
+    response_schema_conformance,
+    status_code_conformance,
+)
 
 from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConfig  # noqa: E402
 from smi_console.server.app import create_app  # noqa: E402
@@ -26,7 +31,7 @@ HOST = {"host": "127.0.0.1:8000"}  # a loopback Host: the console's Host guard l
 EXAMPLES = 15  # per operation and mode
 
 
-def test_no_generated_request_gets_a_server_error(tmp_path: Path) -> None:
+def test_generated_requests_get_no_server_error_and_declared_answers(tmp_path: Path) -> None:
     loop = IdleLoop()
     loop.start()
     ds = Dataset(tmp_path / "data")
@@ -48,9 +53,16 @@ def test_no_generated_request_gets_a_server_error(tmp_path: Path) -> None:
             def run(case) -> None:
                 response = case.call(headers=HOST)
                 code = response.status_code
+                where = f"{op.method.upper()} {op.path}: {code}"
                 # 503 is the console saying a part is off here (no trainer in this console)
                 if code >= 500 and not (code == 503 and "not available" in response.text):
-                    failures.append(f"{op.method.upper()} {op.path}: {code} {response.text[:120]}")
+                    failures.append(f"{where} {response.text[:120]}")
+                try:  # a declared status, and a body of the declared shape
+                    case.validate_response(
+                        response, checks=[status_code_conformance, response_schema_conformance]
+                    )
+                except Exception as exc:  # schemathesis raises a group of failures
+                    failures.append(f"{where} {' '.join(str(exc).split())[:200]}")
 
             try:
                 run()
