@@ -19,7 +19,7 @@ from smi_console.classifier.evaluate import Metrics, evaluate_model
 from smi_console.classifier.model import ModelConfig
 from smi_console.classifier.train import Callback, Cancel, TrainConfig
 from smi_console.classifier.trainer import TrainResult, fit
-from smi_console.errors import UnknownNameError
+from smi_console.errors import TrainingError, UnknownNameError
 from smi_console.skin.frame import Modality
 
 
@@ -60,14 +60,12 @@ class TrainOutcome:
         result: the trained model, its history and the rows it trained and validated on.
         metrics: validation metrics (``None`` without validation trajectories).
         val_ids: store ids of the validation trajectories.
-        train_ids: store ids of the training trajectories.
         data_hash: the store's content hash of the trajectories used.
     """
 
     result: TrainResult
     metrics: Metrics | None
     val_ids: tuple[int, ...]
-    train_ids: tuple[int, ...]
     data_hash: str
 
 
@@ -81,7 +79,7 @@ def train_model(
     and the validation ids.
 
     Raises:
-        TrainingError: no trajectories of the classes, or a class without any.
+        TrainingError: fewer than 2 trajectories of the classes.
         UnknownNameError: ``val_operator`` has no trajectories in the store.
     """
     from smi_console.classifier.checkpoint import update_metrics
@@ -93,6 +91,10 @@ def train_model(
     cfg = request.config
     with Store.open(request.data, readonly=True) as store:
         data = load_split(store, request.classes, seed=cfg.seed, val_fraction=cfg.val_fraction)
+    if len(data.y) < 2:
+        raise TrainingError(
+            f"need at least 2 trajectories to train, the store {request.data} has {len(data.y)}"
+        )
     val_idx = data.val_idx
     if request.val_operator is not None:
         operators = np.array(data.operators)
@@ -128,11 +130,10 @@ def train_model(
             onsets=[data.onsets[i] for i in val],
         )
     val_ids = tuple(int(data.ids[i]) for i in val)
-    train_ids = tuple(int(data.ids[i]) for i in result.train_idx)
     if request.out is not None and not result.cancelled:
         extra: dict[str, object] = {"validation_ids": list(val_ids)}
         if metrics is not None:
             write_evaluation(request.out, metrics)
             extra["validation"] = metrics.to_dict()
         update_metrics(request.out, extra)
-    return TrainOutcome(result, metrics, val_ids, train_ids, data.data_hash)
+    return TrainOutcome(result, metrics, val_ids, data.data_hash)

@@ -129,8 +129,9 @@ class SimSource:
         check_choice("patch side", side, self.sides)
         perf = Performance(schedule, rng)
         self._play[side] = _Play(schedule.target, perf, t, end, cell)
-        pos, quat, cmd = to_world(side, self._patch_frame(side), perf.start(0))
-        lift = self._patch_frame(side)[1] @ np.array([0.0, 0.0, 0.01])
+        patch = self._patch_frame(side)
+        pos, quat, cmd = to_world(side, patch, perf.start(0))
+        lift = patch[1] @ np.array([0.0, 0.0, 0.01])
         self.hands[side].place(self.scene.data, pos + lift, quat, cmd.posture)
 
     def _release(self, side: str) -> None:

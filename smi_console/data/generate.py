@@ -285,7 +285,7 @@ def _simulate(
         operator=job.operator,
         source="sim",
         seed=seed,
-        onset_step=onset if prior else 0,
+        onset_step=onset,  # 0 without a prior
         action_step=min(schedule.action_frame, config.steps - 1),
         prior_label=prior,
         tags=("trick2",) if prior else (),

@@ -8,8 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from smi_console.errors import TrainingError
-
 
 def train(
     data_dir: str,
@@ -42,12 +40,7 @@ def train(
     from smi_console.classifier.model import ModelConfig
     from smi_console.classifier.pipeline import TrainRequest, train_model
     from smi_console.classifier.train import TrainConfig
-    from smi_console.data.store import Store
 
-    with Store.open(data_dir, readonly=True) as store:
-        n = len(store)
-    if n < 2:
-        raise TrainingError(f"need at least 2 trajectories to retrain, the store has {n}")
     cfg = TrainConfig(
         epochs=int(options.get("epochs", 20)),
         batch_size=int(options.get("batch_size", 32)),

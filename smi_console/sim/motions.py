@@ -139,7 +139,9 @@ TORQUE_LAND_S = 0.45  # torque: the flat hand lands (end of its approach) (s)
 # voluntary force takes to reach its plateau (a few hundred ms).
 TORQUE_ACT_S = (TORQUE_LAND_S, 0.3)
 TORQUE_PRESS_S = (0.35, 0.2)  # torque: the force loop's target rises as the palm meets
-# the surface (start, duration) (s)
+# the surface (start, duration) (s): from the last 0.1 s of the approach (the palm is then
+# within a few mm of the cells) to 0.1 s after the landing; chosen with the approach, an
+# assumption like the approach's 0.45 s
 
 
 def _torque(direction: str) -> Program:
@@ -269,6 +271,7 @@ def _push(t: float, p: MotionParams) -> HandCommand:
     t = t * p.speed
     z = _approach(t, p, 0.003, PUSH_LAND_S)
     grow = 0.25 + 0.75 * smooth(t, PUSH_LAND_S, 1.6)  # the ramp starts as the heel lands
+    # force control from 50 ms before the landing (the heel is then within ~1 mm)
     force = 1.6 * p.force * grow if t > PUSH_LAND_S - 0.05 else None
     tilt = np.array([np.deg2rad(9.0), 0.0, 0.0])  # heel (-y end) lower than the knuckles
     return HandCommand(_base(p, 0.0, 0.01, z), _yaw(p) + tilt, _HEEL, force)
@@ -318,6 +321,10 @@ def _no_touch(t: float, p: MotionParams) -> HandCommand:
 
 
 def _registry() -> dict[str, Motion]:
+    # "middle" windows: where a trick-2 prior starts (its full swing). Torque, grab and push
+    # act from their landing (0.45-0.5 s) with a 0.3 s rise, so they are in full swing from
+    # about 0.8 s; the windows start at 1.0 s (they started at 1.4 and 1.2 s when the
+    # action began at 0.75-0.8 s), the rest are unchanged.
     out: dict[str, Motion] = {}
     for d in (*DIRECTIONS, *TWISTS):
         out[f"torque-{d}"] = Motion(f"torque-{d}", _torque(d), (1.0, 2.6), TORQUE_LAND_S, "flat")

@@ -60,7 +60,8 @@ FINGERS_ONLY_S = (0.1, 0.15)
 PALM_CHANGE_S = (0.15, 0.25)
 _PALM_ON: frozenset[str] = frozenset({"flat", "heel"})
 REACH_SPEED_M_S = 0.5
-MIN_REACH_S = 0.15
+MIN_REACH_S = 0.15  # assumption: even a short reach (a hand hovering 2-3 cm away) takes
+# about as long as a quick re-grip
 
 #: The console's cell poke as a motion (not one of the 17 classes).
 POKE = Motion("poke", poke, (0.15, 0.6), 0.15, "point")
@@ -207,10 +208,14 @@ class Performance:
     ) -> None:
         self.schedule = schedule
         self.loop = loop
-        self._freqs = rng.uniform(6.0, 11.0, (3, 1))[:, 0]
-        self._phases = rng.uniform(0, 2 * np.pi, (3, 1))[:, 0]
-        self._slow = rng.uniform(0.2, 0.6, (3, 1))[:, 0]
-        self._reach = schedule.reach_s() if schedule.prior is not None else 0.0
+        self._freqs = rng.uniform(6.0, 11.0, 3)
+        self._phases = rng.uniform(0, 2 * np.pi, 3)
+        self._slow = rng.uniform(0.2, 0.6, 3)
+        # What the schedule implies, once: command() runs every frame (live loop included).
+        self._target = schedule.motion
+        self._from_contact = schedule.from_contact
+        self._regrip = schedule.regrip
+        self._reach = schedule.reach_s()
         self.depth = 0.0
         self._frozen: HandCommand | None = None
         self._last: HandCommand | None = None
@@ -222,7 +227,7 @@ class Performance:
         """The canonical command at ``frame`` (negative: warm-up), before tremor and depth."""
         sch = self.schedule
         t = frame * FRAME_S
-        target, p = sch.motion, sch.params
+        target, p = self._target, sch.params
         if sch.prior is None:
             return target.program(max(t, 0.0), p)
         if frame < sch.onset:
@@ -230,14 +235,14 @@ class Performance:
         if self._frozen is None:
             self._frozen = self._last or sch.prior_command(sch.onset - 1)
         tau = t - sch.onset * FRAME_S
-        if sch.from_contact:
+        if self._from_contact:
             # A re-grip holds the target at its landing until the new grip holds.
-            acting = tau - sch.transition if sch.regrip else tau
+            acting = tau - sch.transition if self._regrip else tau
             cmd = target.program(target.land_s(p) + max(acting, 0.0), p)
             s = smooth(tau, 0.0, sch.transition)
             if s >= 1.0:
                 return cmd
-            return _blend(self._frozen, cmd, s, REGRIP_LIFT_M if sch.regrip else 0.0)
+            return _blend(self._frozen, cmd, s, REGRIP_LIFT_M if self._regrip else 0.0)
         if tau >= self._reach:  # from the air: the target's own approach from its start
             return target.program(tau - self._reach, p)
         s = smooth(tau, 0.0, self._reach)

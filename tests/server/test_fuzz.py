@@ -10,8 +10,6 @@ content type, NaN) have their own tests in test_app.py.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 schemathesis = pytest.importorskip("schemathesis")
@@ -23,52 +21,43 @@ from schemathesis.checks import (  # noqa: E402
     status_code_conformance,
 )
 
-from smi_console.server import ConsoleState, IdleLoop, ModelRegistry, ServerConfig  # noqa: E402
+from smi_console.server import ConsoleState  # noqa: E402
 from smi_console.server.app import create_app  # noqa: E402
-from smi_console.server.dataset import Dataset  # noqa: E402
 
 HOST = {"host": "127.0.0.1:8000"}  # a loopback Host: the console's Host guard lets it in
 EXAMPLES = 15  # per operation and mode
 
 
-def test_generated_requests_get_no_server_error_and_declared_answers(tmp_path: Path) -> None:
-    loop = IdleLoop()
-    loop.start()
-    ds = Dataset(tmp_path / "data")
-    state = ConsoleState(
-        ServerConfig(port=0, viser=False, max_upload_bytes=64 * 1024),
-        loop,
-        dataset=ds,
-        registry=ModelRegistry(tmp_path / "models"),
+def test_generated_requests_get_no_server_error_and_declared_answers(
+    console_state: ConsoleState,
+) -> None:
+    """On the console of tests/server/conftest.py: idle loop, empty store, no trainer."""
+    schema = schemathesis.openapi.from_asgi(
+        "/openapi.json", create_app(console_state), headers=HOST
     )
-    try:
-        schema = schemathesis.openapi.from_asgi("/openapi.json", create_app(state), headers=HOST)
-        failures: list[str] = []
-        operations = [r.ok() for r in schema.get_all_operations()]
-        assert len(operations) > 20, "the schema lists the console's routes"
-        for op, mode in [(op, m) for op in operations for m in GenerationMode]:
+    failures: list[str] = []
+    operations = [r.ok() for r in schema.get_all_operations()]
+    assert len(operations) > 20, "the schema lists the console's routes"
+    for op, mode in [(op, m) for op in operations for m in GenerationMode]:
 
-            @given(case=op.as_strategy(mode))
-            @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
-            def run(case) -> None:
-                response = case.call(headers=HOST)
-                code = response.status_code
-                where = f"{op.method.upper()} {op.path}: {code}"
-                # 503 is the console saying a part is off here (no trainer in this console)
-                if code >= 500 and not (code == 503 and "not available" in response.text):
-                    failures.append(f"{where} {response.text[:120]}")
-                try:  # a declared status, and a body of the declared shape
-                    case.validate_response(
-                        response, checks=[status_code_conformance, response_schema_conformance]
-                    )
-                except Exception as exc:  # schemathesis raises a group of failures
-                    failures.append(f"{where} {' '.join(str(exc).split())[:200]}")
+        @given(case=op.as_strategy(mode))
+        @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+        def run(case) -> None:
+            response = case.call(headers=HOST)
+            code = response.status_code
+            where = f"{op.method.upper()} {op.path}: {code}"
+            # 503 is the console saying a part is off here (no trainer in this console)
+            if code >= 500 and not (code == 503 and "not available" in response.text):
+                failures.append(f"{where} {response.text[:120]}")
+            try:  # a declared status, and a body of the declared shape
+                case.validate_response(
+                    response, checks=[status_code_conformance, response_schema_conformance]
+                )
+            except Exception as exc:  # schemathesis raises a group of failures
+                failures.append(f"{where} {' '.join(str(exc).split())[:200]}")
 
-            try:
-                run()
-            except Unsatisfiable:  # nothing to break in it (a negative of no parameters)
-                assert mode is GenerationMode.NEGATIVE
-        assert not failures, "\n".join(failures[:10])
-    finally:
-        loop.stop()
-        ds.close()
+        try:
+            run()
+        except Unsatisfiable:  # nothing to break in it (a negative of no parameters)
+            assert mode is GenerationMode.NEGATIVE
+    assert not failures, "\n".join(failures[:10])
