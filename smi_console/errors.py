@@ -73,6 +73,10 @@ class ControlError(SmiError, RuntimeError):
     """The control stack could not produce a safe command."""
 
 
+class SourceError(SmiError, RuntimeError):
+    """A frame source cannot be opened or read (bad address, missing file, busy port)."""
+
+
 def check_choice(kind: str, value: str, valid: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``valid``, else raise :class:`UnknownNameError`."""
     valid = tuple(valid)

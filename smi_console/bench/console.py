@@ -135,11 +135,11 @@ def _measure(console: Any, seconds: float) -> dict[str, float]:
     view = console.scene_view
     inner = _control_loop(console)
     lost0 = getattr(inner, "lost_s", 0.0)
-    s0, w0, c0 = loop.view().t, time.perf_counter(), thread_cpu()
+    s0, w0, c0 = loop.snapshot().t, time.perf_counter(), thread_cpu()
     h0, p0 = view.cpu_s["heat"], view.cpu_s["pose"]
     n0 = dict(view.updates)
     time.sleep(seconds)
-    s1, w1, c1 = loop.view().t, time.perf_counter(), thread_cpu()
+    s1, w1, c1 = loop.snapshot().t, time.perf_counter(), thread_cpu()
     wall = w1 - w0
     out = {"loop real-time factor": (s1 - s0) / wall}
     out["loop lag dropped (s)"] = getattr(inner, "lost_s", 0.0) - lost0

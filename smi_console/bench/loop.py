@@ -79,10 +79,11 @@ class OracleClassifier:
 
     def step(self, frames: np.ndarray) -> np.ndarray:
         out = np.zeros((2, len(self.classes)))
-        status = self.source.status() or {}
+        active = self.source.status().injecting or {}
         touching = self.source.contact_force() >= self.touch_n
         for k, side in enumerate(("left", "right")):
-            slug = status.get(side, {}).get("motion", NO_TOUCH) if touching[k] else NO_TOUCH
+            play = active.get(side)
+            slug = play.motion if touching[k] and play is not None else NO_TOUCH
             out[k, self.classes.index(slug)] = 1.0
         return out
 
@@ -190,7 +191,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from smi_console.classifier.stream import StreamingClassifier
     from smi_console.control.ik import IKConfig
     from smi_console.control.loop import LoopConfig, TeleopLoop
-    from smi_console.control.sim_source import SimSource, build_teleop_scene
+    from smi_console.sources.sim import SimSource, build_teleop_scene
 
     torch.set_num_threads(1)  # both variants on one thread: the loop is one thread
     seconds = 2.0 if args.quick else float(args.seconds)

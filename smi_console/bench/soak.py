@@ -164,7 +164,7 @@ def _inject_random(console: Any, rng: np.random.Generator, duration_s: float) ->
 
 
 def _loop_time(console: Any) -> float:
-    return float(console.state.loop.view().t)
+    return float(console.state.loop.snapshot().t)
 
 
 def _rtf_window(console: Any, seconds: float) -> float:

@@ -36,6 +36,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--model", default=None, help="model folder or registry version to activate")
     p.add_argument("--token", default=None, help="access token (generated for non-loopback hosts)")
+    p.add_argument(
+        "--source",
+        default="sim",
+        metavar="SOURCE",
+        help="where skin frames come from: sim (default: the simulated hands), "
+        "replay:STORE_OR_NPY, udp://HOST:PORT (the skin's driver, see docs/skin-protocol.md) "
+        "or bag:BAG (a ROS 2 bag); the robot is simulated in every case",
+    )
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument(
         "--train-priority",
@@ -51,6 +59,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     from smi_console.server.bootstrap import ServeOptions, build_console
     from smi_console.server.config import ServerConfig
+    from smi_console.sources.spec import parse_source
 
     cfg = ServerConfig(
         host=args.host,
@@ -63,8 +72,15 @@ def run(args: argparse.Namespace) -> int:
         train_priority=args.train_priority,
         view_fps=args.view_fps,
     )
+    source = parse_source(args.source)
     console = build_console(
-        ServeOptions(config=cfg, model=args.model, simulate=not args.no_sim, support=args.support)
+        ServeOptions(
+            config=cfg,
+            model=args.model,
+            simulate=not args.no_sim,
+            source=source,
+            support=args.support,
+        )
     )
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):

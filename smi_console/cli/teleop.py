@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from smi_console.control.loop import LoopConfig, TeleopLoop
     from smi_console.control.mapping import MappingConfig
     from smi_console.control.script import load_script, run_script
-    from smi_console.control.sim_source import SimSource, build_teleop_scene
+    from smi_console.sources.sim import SimSource, build_teleop_scene
 
     steps, gap = load_script(args.script)
     classifier, name = None, None

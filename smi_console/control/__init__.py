@@ -3,6 +3,7 @@
 See docs/teleop.md for the command frames, the rates and the loop's API.
 """
 
+from smi_console.control.classifier import Classifier as Classifier
 from smi_console.control.commands import EStop as EStop
 from smi_console.control.commands import Inject as Inject
 from smi_console.control.commands import Intent as Intent
@@ -29,9 +30,4 @@ from smi_console.control.safety import SafetyEvent as SafetyEvent
 from smi_console.control.safety import SafetyMonitor as SafetyMonitor
 from smi_console.control.safety import SafetyState as SafetyState
 from smi_console.control.script import run_script as run_script
-from smi_console.control.sim_source import SimSource as SimSource
-from smi_console.control.sim_source import build_teleop_scene as build_teleop_scene
 from smi_console.control.snapshot import Snapshot as Snapshot
-from smi_console.control.source import Classifier as Classifier
-from smi_console.control.source import FrameSource as FrameSource
-from smi_console.control.source import ReplaySource as ReplaySource

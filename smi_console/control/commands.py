@@ -1,8 +1,10 @@
 """Intents the live loop accepts through its command queue (thread-safe, never blocking).
 
 The console sends these very classes (``smi_console.server.live`` re-exports them), so
-its adapter forwards them unchanged. Every intent is a small frozen dataclass; the loop applies the
-queued ones at the start of its next 100 Hz tick, in order.
+its adapter forwards them unchanged. The injection intents (Inject, StopInject, Poke) are
+the frame source's (:mod:`smi_console.sources.intents`), re-exported here. Every intent is
+a small frozen dataclass; the loop applies the queued ones at the start of its next 100 Hz
+tick, in order.
 """
 
 from __future__ import annotations
@@ -10,30 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from smi_console.sources.intents import Inject, Poke, StopInject
 
-@dataclass(frozen=True)
-class Inject:
-    """Let the frame source perform a contact motion (the simulated hand)."""
-
-    sides: tuple[str, ...]  # patches touched ("left", "right")
-    motion: str  # class slug
-    force: float = 1.0  # force level, 1 = the operator's nominal force
-    duration_s: float = 2.0  # motion length (s)
-    operator: str = "default"  # operator profile ("default": the first profile)
-    hold: bool = False  # repeat until a StopInject arrives
-
-
-@dataclass(frozen=True)
-class StopInject:
-    """Release the hand (ends an injection on every side)."""
-
-
-@dataclass(frozen=True)
-class Poke:
-    """Press one cell briefly (sources that cannot, ignore it)."""
-
-    side: str  # patch
-    cell: int  # cell index in the canonical order, 0..42
+__all__ = [
+    "EStop", "Inject", "Intent", "Poke", "Release", "ResetScene", "StopInject", "SwapModel", "Teleop",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -69,7 +52,7 @@ class SwapModel:
     """
 
     model_dir: str | None = None  # folder with a checkpoint (StreamingClassifier.load)
-    classifier: Any = None  # or a loaded Classifier (see smi_console.control.source)
+    classifier: Any = None  # or a loaded Classifier (see smi_console.control.classifier)
     name: str | None = None  # shown in snapshots (default: the folder name)
 
 

@@ -31,9 +31,12 @@ import numpy as np
 
 from smi_console.classes import CLASS_SLUGS, NO_TOUCH
 from smi_console.errors import ConfigError, SmiError
-from smi_console.skin.frame import SIDES
+from smi_console.skin.frame import FRAME_WIDTH, SIDES
+from smi_console.sources.base import FrameSource
+from smi_console.worker import Worker
 
 from .actuation import RobotActuators
+from .classifier import Classifier
 from .commands import (
     EStop,
     Inject,
@@ -52,9 +55,7 @@ from .latency import LatencyMeter
 from .mapping import N_COMMANDS, Mapper, MappingConfig
 from .safety import SafetyConfig, SafetyMonitor
 from .snapshot import Snapshot, compose, frozen
-from .source import Classifier, FrameSource
 from .timing import Clock, Pacer, StageTimer, raise_thread_priority
-from .worker import Worker
 
 FRAME_S = 0.01
 
@@ -103,7 +104,7 @@ class TeleopLoop:
 
     Args:
         scene: a robot scene (``smi_console.sim.scene.Scene``), stepped only by this loop.
-        source: where frames come from (:mod:`.source`).
+        source: where frames come from (:mod:`smi_console.sources`).
         classifier: a streaming classifier, or ``None`` (then nothing moves).
         config: rates, gains and limits.
         model_name: shown in snapshots.
@@ -150,7 +151,7 @@ class TeleopLoop:
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames, ``(k, 2, 301)`` with ``k <= n``, oldest first."""
         items = list(self._history)[-n:] if n > 0 else []
-        return np.stack(items) if items else np.zeros((0, 2, 301), np.float32)
+        return np.stack(items) if items else np.zeros((0, 2, FRAME_WIDTH), np.float32)
 
     def run(self, duration_s: float, realtime: bool = False) -> Snapshot:
         """Tick for ``duration_s`` simulated seconds (as fast as possible unless ``realtime``)."""
@@ -190,6 +191,11 @@ class TeleopLoop:
         """Stop the thread started by :meth:`start` and wait for it."""
         self._worker.stop()
 
+    def close(self) -> None:
+        """Stop, and release the source (its socket, thread or file)."""
+        self.stop()
+        self.source.close()
+
     # -- state -------------------------------------------------------------------------
     def _set_classifier(self, classifier: Classifier | None, name: str | None) -> None:
         self.classifier = classifier
@@ -213,8 +219,13 @@ class TeleopLoop:
         self.commands_raw = np.zeros((2, N_COMMANDS))
         self.commands = np.zeros((2, N_COMMANDS))
         self.probs: np.ndarray | None = None
-        self.frames = np.zeros((2, 301), np.float32)
+        self.frames = np.zeros((2, FRAME_WIDTH), np.float32)
         self.frame_ok = False
+        self.frame_valid = (False, False)
+        self.frame_stamp: float | None = None
+        self.frame_seq: int | None = None
+        self._contact: np.ndarray | None = None
+        self._side_seen = np.full(2, t)  # loop time each patch last delivered
         self.ft = np.zeros((2, 3))
         self._ik_result = None
         self.latency.reset()
@@ -266,11 +277,19 @@ class TeleopLoop:
         t = self.scene.time
         self.seq += 1
         with timer.stage("sensing"):
-            frames = self.safety.frame(self.source.read(t), t)
+            got = self.source.read(t)
+            frames = self.safety.frame(None if got is None else got.values, t)
             self.frame_ok = frames is not None
             if frames is not None:
                 self.frames = frames
                 self._history.append(frames)
+            if got is not None and frames is not None:
+                self.frame_valid = got.valid
+                self.frame_stamp, self.frame_seq = got.stamp, got.seq
+                self._contact = got.contact_force
+                self._side_seen[np.asarray(got.valid, bool)] = t
+            else:
+                self.frame_valid = (False, False)
         with timer.stage("inference"):
             if frames is not None and self.classifier is not None:
                 self.probs = np.asarray(self.classifier.step(frames), dtype=np.float64)
@@ -294,7 +313,8 @@ class TeleopLoop:
     def _command_tick(self, t: float) -> None:
         self.commands_raw = self.mapper.command()
         probs, force = self.mapper.averaged()
-        gated = self.safety.gate(self.commands_raw, t, probs @ self._no_touch, force)
+        fresh = t - self._side_seen <= self.config.safety.watchdog_timeout_s + 1e-9
+        gated = self.safety.gate(self.commands_raw, t, probs @ self._no_touch, force, fresh)
         self.commands = gated if self.teleop else np.zeros_like(gated)
 
     def _actuate(self) -> None:
@@ -305,8 +325,8 @@ class TeleopLoop:
         self.actuators.apply(self.scene.data, self._ik_result.q, self.commands, dt)
 
     def _latency(self, t: float) -> None:
-        force = getattr(self.source, "contact_force", None)
-        total = force() if force is not None else np.linalg.norm(self.ft, axis=1)
+        known = self._contact  # the source's true contact force, where it knows it
+        total = known if known is not None else np.linalg.norm(self.ft, axis=1)
         self.latency.update(t, total, self.commands)
 
     def _publish(self) -> Snapshot:
@@ -324,6 +344,9 @@ class TeleopLoop:
             t=self.scene.time,
             frames=frozen(self.frames),
             frame_ok=self.frame_ok,
+            frame_valid=self.frame_valid,
+            frame_stamp=self.frame_stamp,
+            frame_seq=self.frame_seq,
             probs=frozen(self.probs),
             probs_avg=frozen(probs_avg),
             classes=self.classes,
@@ -341,6 +364,8 @@ class TeleopLoop:
             ee={s: self.actuators.site_pose(data, f"{s}_ee") for s in self.sides},
             targets={s: compose(base, self.ik.target(s).wxyz_xyz) for s in self.sides},
             base=base,
+            xpos=frozen(data.xpos),
+            xquat=frozen(data.xquat),
             timings_ms={k: v * 1e3 for k, v in self.timer.last.items()},
             rtf=self.rtf,
             latency_ms=dict(self.latency.last),

@@ -87,6 +87,8 @@ class SafetyState:
         watchdog: frames are overdue.
         malformed: a malformed-frame fault is active.
         side_stopped: per side (left, right), stopped by No touch or low force.
+        side_stale: per side, stopped because that patch sent no frame for longer than
+            the watchdog's timeout (the other patch still delivers).
         counts: number of trips per event kind since construction.
         last_event: the most recent event, if any.
     """
@@ -97,6 +99,7 @@ class SafetyState:
     side_stopped: tuple[bool, bool]
     counts: dict[str, int]
     last_event: SafetyEvent | None
+    side_stale: tuple[bool, bool] = (False, False)
 
     @property
     def all_stopped(self) -> bool:
@@ -123,6 +126,7 @@ class SafetyMonitor:
         self._watchdog = False
         self._prev = np.zeros((2, N_COMMANDS))
         self._side_stopped = (True, True)
+        self._side_stale = (False, False)
 
     def _event(self, t: float, kind: EventKind, detail: str) -> None:
         self.counts[kind] += 1
@@ -174,6 +178,7 @@ class SafetyMonitor:
         t: float,
         no_touch_prob: np.ndarray | None = None,
         force_n: np.ndarray | None = None,
+        side_ok: np.ndarray | None = None,
     ) -> np.ndarray:
         """The commands that may be sent at loop time ``t``.
 
@@ -182,6 +187,8 @@ class SafetyMonitor:
             t: loop time (s), the same clock as :meth:`frame`.
             no_touch_prob: ``(2,)`` averaged p(no-touch) per side, if known.
             force_n: ``(2,)`` averaged ``|F_t|`` per side (N), if known.
+            side_ok: ``(2,)`` whether each patch delivered a frame within the watchdog's
+                timeout (a patch that went silent stops its side only).
         """
         cmd = np.array(commands, dtype=np.float64, copy=True).reshape(2, N_COMMANDS)
         cmd[~np.isfinite(cmd)] = 0.0
@@ -196,6 +203,9 @@ class SafetyMonitor:
             self._side_stopped = (True, True)
             return self._prev.copy()
         stop = np.zeros(2, dtype=bool)
+        stale = np.zeros(2, dtype=bool) if side_ok is None else ~np.asarray(side_ok, bool)
+        self._side_stale = (bool(stale[0]), bool(stale[1]))
+        stop |= stale
         if no_touch_prob is not None:
             stop |= np.asarray(no_touch_prob, dtype=np.float64) >= self.config.no_touch_prob
         if force_n is not None:
@@ -218,6 +228,7 @@ class SafetyMonitor:
             side_stopped=self._side_stopped,
             counts=dict(self.counts),
             last_event=self.events[-1] if self.events else None,
+            side_stale=self._side_stale,
         )
 
 
@@ -226,7 +237,11 @@ def stop_reasons(state: SafetyState) -> list[str]:
     out = [n for n, on in (("e-stop", state.estop), ("watchdog", state.watchdog)) if on]
     if state.malformed:
         out.append("malformed frames")
-    for side, on in zip(("left", "right"), state.side_stopped, strict=True):
-        if on and not state.all_stopped:
+    for side, on, stale in zip(
+        ("left", "right"), state.side_stopped, state.side_stale, strict=True
+    ):
+        if stale and not state.all_stopped:
+            out.append(f"{side}: patch silent")
+        elif on and not state.all_stopped:
             out.append(f"{side}: no touch / low force")
     return out

@@ -7,10 +7,11 @@ assignment, atomic for readers on other threads). Arrays in it are read-only cop
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import mujoco
 import numpy as np
+
+from smi_console.sources.base import SourceStatus
 
 from .safety import SafetyState
 
@@ -45,6 +46,9 @@ class Snapshot:
         t: simulated time (s).
         frames: ``(2, 301)`` skin frame of the tick (zeros if none or malformed).
         frame_ok: whether a well-formed frame arrived this tick.
+        frame_valid: per patch (left, right), whether it delivered this tick.
+        frame_stamp: the sensor's timestamp of the frame (s, the source's clock), if known.
+        frame_seq: the sensor's sequence number of the frame, if known.
         probs: ``(2, n_classes)`` classifier output of the tick, ``None`` without one.
         probs_avg: ``(2, n_classes)`` the mapping's window average.
         classes: class order of ``probs``.
@@ -62,10 +66,12 @@ class Snapshot:
         ee: side -> world pose of the end effector now.
         targets: side -> world pose of the IK target.
         base: world pose of the base.
+        xpos: ``(nbody, 3)`` world positions of every body (for the 3D view).
+        xquat: ``(nbody, 4)`` world orientations (wxyz) of every body.
         timings_ms: per stage, the last duration (ms).
         rtf: real-time factor over the last second (simulated / wall time).
         latency_ms: per side, the last contact-to-first-command latency (ms), if any.
-        source: what the frame source is doing (``None`` when idle).
+        source: what the frame source is and does.
         model: name of the active classifier, ``None`` when off.
         last_error: the last intent that failed, as text.
     """
@@ -74,6 +80,9 @@ class Snapshot:
     t: float
     frames: np.ndarray
     frame_ok: bool
+    frame_valid: tuple[bool, bool]
+    frame_stamp: float | None
+    frame_seq: int | None
     probs: np.ndarray | None
     probs_avg: np.ndarray
     classes: tuple[str, ...]
@@ -91,9 +100,59 @@ class Snapshot:
     ee: dict[str, Pose]
     targets: dict[str, Pose]
     base: Pose
+    xpos: np.ndarray | None = None
+    xquat: np.ndarray | None = None
     timings_ms: dict[str, float] = field(default_factory=dict)
     rtf: float = 0.0
     latency_ms: dict[str, float | None] = field(default_factory=dict)
-    source: dict[str, Any] | None = None
+    source: SourceStatus | None = None
     model: str | None = None
     last_error: str = ""
+
+
+_ZERO_POSE: Pose = (frozen(np.zeros(3)), frozen(np.array([1.0, 0.0, 0.0, 0.0])))
+
+
+def blank_snapshot(
+    seq: int,
+    t: float,
+    *,
+    safety: SafetyState,
+    teleop: bool = False,
+    classes: tuple[str, ...] = (),
+    source: SourceStatus | None = None,
+    model: str | None = None,
+    rtf: float = 1.0,
+) -> Snapshot:
+    """A tick with no frame and no motion (zero commands, the robot at the origin): what a
+    loop without physics publishes (the console's idle stand-in)."""
+    two = frozen(np.zeros(2))
+    return Snapshot(
+        seq=seq,
+        t=t,
+        frames=frozen(np.zeros((2, 301), np.float32)),
+        frame_ok=False,
+        frame_valid=(False, False),
+        frame_stamp=None,
+        frame_seq=None,
+        probs=None,
+        probs_avg=frozen(np.zeros((2, len(classes)))),
+        classes=classes,
+        ft=frozen(np.zeros((2, 3))),
+        commands_raw=frozen(np.zeros((2, 8))),
+        commands=frozen(np.zeros((2, 8))),
+        teleop=teleop,
+        safety=safety,
+        ik_ok=True,
+        ik_message="",
+        ik_failures=0,
+        arm_q=frozen(np.zeros((2, 6))),
+        gripper=two,
+        wheel=two,
+        ee={},
+        targets={},
+        base=_ZERO_POSE,
+        rtf=rtf,
+        source=source,
+        model=model,
+    )

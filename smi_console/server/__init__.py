@@ -5,7 +5,6 @@ from smi_console.server.config import ServerConfig as ServerConfig
 from smi_console.server.idle import IdleLoop as IdleLoop
 from smi_console.server.jobs import TrainingJobs as TrainingJobs
 from smi_console.server.live import LiveLoop as LiveLoop
-from smi_console.server.live import View as View
 from smi_console.server.registry import ModelRegistry as ModelRegistry
 from smi_console.server.registry import ModelVersion as ModelVersion
 from smi_console.server.state import ConsoleState as ConsoleState

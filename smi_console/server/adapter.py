@@ -1,19 +1,25 @@
 """The control package's live loop (:class:`~smi_console.control.loop.TeleopLoop`) as a
-:class:`~smi_console.server.live.LiveLoop` for the console."""
+:class:`~smi_console.server.live.LiveLoop` for the console: its thread, its error
+recovery, and building it on a frame source (:func:`build_live_loop`)."""
 
 from __future__ import annotations
 
 import logging
-import math
 import threading
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
+import mujoco
 import numpy as np
 
-from smi_console.classes import CLASS_SLUGS
-from smi_console.control.worker import Worker
-from smi_console.server.live import Command, EStop, ResetScene, View
+from smi_console.control.snapshot import Snapshot
+from smi_console.server.live import Command, EStop, ResetScene
+from smi_console.sources.base import FrameSource
+from smi_console.sources.spec import SourceSpec
+from smi_console.worker import Worker
+
+if TYPE_CHECKING:
+    from smi_console.control.loop import TeleopLoop
 
 log = logging.getLogger(__name__)
 
@@ -21,39 +27,22 @@ MAX_FAILED_TICKS = 500  # failed ticks in a row (5 s) before the adapter resets 
 MAX_RESETS = 3  # resets in a row, each followed by failing ticks only, before it gives up
 
 
-def _finite(obj: Any) -> Any:
-    """JSON-safe copy: non-finite floats (a held motion ends at +inf) become ``None``."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_finite(v) for v in obj]
-    return obj
-
-
 class TeleopLoopAdapter:
-    """Forwards commands to a ``TeleopLoop`` and turns its snapshots into views.
-
-    Body poses are copied from the loop's ``MjData`` when a view is built (a read of
-    arrays the loop thread writes; a torn read only misdraws one frame), because the
-    snapshot carries the end effectors and the base but not every body.
+    """Runs a ``TeleopLoop`` on its thread, forwards commands, hands out its snapshots.
 
     Args:
         loop: the control loop (its thread is started and stopped through this adapter).
     """
 
-    def __init__(self, loop: Any) -> None:
+    def __init__(self, loop: TeleopLoop) -> None:
         self.loop = loop
-        self._lock = threading.Lock()
-        self._cache: tuple[Any, str | None, View] | None = None
         self._worker = Worker("smi-teleop", self._run)
         self._error: str | None = None
         self._reset_note: str | None = None  # the last reset, said beside later errors
         self.resets = 0  # scene resets after runs of failed ticks, since start
 
     @property
-    def model(self) -> Any:
+    def model(self) -> mujoco.MjModel:
         """The loop's MuJoCo model (static geometry for the 3D view)."""
         return self.loop.scene.model
 
@@ -62,8 +51,9 @@ class TeleopLoopAdapter:
         self._worker.start()
 
     def stop(self) -> None:
-        """Stop the thread and wait for it."""
+        """Stop the thread and wait for it, and release the frame source."""
         self._worker.stop()
+        self.loop.source.close()
 
     @property
     def error(self) -> str | None:
@@ -127,80 +117,42 @@ class TeleopLoopAdapter:
         """The last ``n`` skin frames."""
         return self.loop.history(n)
 
-    def view(self) -> View:
-        """The latest snapshot as a view (built once per tick)."""
-        snap = self.loop.snapshot()
-        with self._lock:
-            c = self._cache  # by identity (seq restarts on a reset) and the loop's error
-            err = self.error
-            if c is not None and c[0] is snap and c[1] == err:
-                return c[2]
-            view = self._convert(snap)
-            self._cache = (snap, err, view)
-            return view
+    def snapshot(self) -> Snapshot:
+        """The loop's latest snapshot (the one record a tick has, to the browser)."""
+        return self.loop.snapshot()
 
-    def _convert(self, s: Any) -> View:
-        probs = None
-        if s.probs is not None:
-            p = np.asarray(s.probs, np.float32)
-            if tuple(s.classes) != CLASS_SLUGS:  # reorder a model with another class order
-                full = np.zeros((2, len(CLASS_SLUGS)), np.float32)
-                for k, c in enumerate(s.classes):
-                    if c in CLASS_SLUGS:
-                        full[:, CLASS_SLUGS.index(c)] = p[:, k]
-                p = full
-            probs = p
-        st = s.safety
-        ev = st.last_event
-        safety = {
-            "estop": bool(st.estop),
-            "watchdog": "overdue" if st.watchdog else "ok",
-            "malformed": bool(st.malformed),
-            "side_stopped": list(st.side_stopped),
-            "teleop": bool(s.teleop),
-            "ik": "ok" if s.ik_ok else s.ik_message,
-            "simulation": True,
-            "last_event": None if ev is None else getattr(ev, "detail", str(ev)),
-        }
-        if s.last_error:
-            safety["last_error"] = s.last_error
-        if self.error:
-            safety["loop_error"] = self.error
-        latency = {k: float(v) for k, v in s.timings_ms.items()}
-        for side, v in s.latency_ms.items():
-            if v is not None:
-                latency[f"contact→command {side}"] = float(v)
-        d = self.loop.scene.data
-        return View(
-            seq=int(s.seq),
-            t=float(s.t),
-            frames=s.frames,
-            probs=probs,
-            commands=np.asarray(s.commands, np.float32),
-            ft=np.asarray(s.ft, np.float32),
-            safety=safety,
-            latency_ms=latency,
-            rtf=float(s.rtf),
-            injecting=_finite(s.source),
-            xpos=np.array(d.xpos, copy=True),
-            xquat=np.array(d.xquat, copy=True),
-            targets={f"{side}_target": pose for side, pose in s.targets.items()},
-            model=s.model,
-        )
+    @property
+    def simulation(self) -> bool:
+        """There is physics behind it."""
+        return True
+
+    @property
+    def source(self) -> FrameSource:
+        """Where the loop's frames come from."""
+        return self.loop.source
 
 
-def build_sim_loop(
-    model_dir: str | Path | None, *, support: str = "elastomer", seed: int = 0
+def build_live_loop(
+    model_dir: str | Path | None,
+    *,
+    source: SourceSpec | None = None,
+    support: str = "elastomer",
+    seed: int = 0,
 ) -> TeleopLoopAdapter:
-    """The simulated robot with two operator hands, the classifier (if given), the loop."""
+    """The robot driven by ``source`` (default: the simulation with its two operator
+    hands), the classifier (if given), and the loop."""
     from smi_console.control.loop import TeleopLoop
-    from smi_console.control.sim_source import SimSource, build_teleop_scene
+    from smi_console.sources.spec import open_live
 
     classifier, name = None, None
     if model_dir is not None:
         from smi_console.classifier.stream import StreamingClassifier
 
         classifier, name = StreamingClassifier.load(model_dir), Path(model_dir).name
-    scene = build_teleop_scene(support, seed=seed)
-    loop = TeleopLoop(scene, SimSource(scene, seed=seed), classifier, model_name=name)
+    scene, frames = open_live(source or SourceSpec("sim"), support=support, seed=seed)
+    try:
+        loop = TeleopLoop(scene, frames, classifier, model_name=name)
+    except BaseException:
+        frames.close()
+        raise
     return TeleopLoopAdapter(loop)

@@ -7,6 +7,7 @@ import logging
 from dataclasses import dataclass
 from pathlib import Path
 
+from smi_console.errors import SourceError
 from smi_console.paths import default_home
 from smi_console.server.config import ServerConfig
 from smi_console.server.console import Console
@@ -15,6 +16,7 @@ from smi_console.server.idle import IdleLoop
 from smi_console.server.jobs import TrainingJobs
 from smi_console.server.registry import ModelRegistry, normalize_metrics
 from smi_console.server.state import ConsoleState
+from smi_console.sources.spec import SourceSpec
 
 log = logging.getLogger(__name__)
 
@@ -51,13 +53,15 @@ class ServeOptions:
     Attributes:
         config: host, ports, token, folders, rates.
         model: a model folder to register and activate, or a registry version name.
-        simulate: run the simulated robot (off: an idle loop, for API work without physics).
+        simulate: run the robot's physics (off: an idle loop, for API work without physics).
+        source: where skin frames come from (default: the simulated patches and hands).
         support: patch support of the simulated robot.
     """
 
     config: ServerConfig = ServerConfig()
     model: str | None = None
     simulate: bool = True
+    source: SourceSpec = SourceSpec("sim")
     support: str = "elastomer"
 
 
@@ -94,15 +98,18 @@ def build_console(opts: ServeOptions) -> Console:
     model_dir = active.path if active is not None else None
     loop = None
     if opts.simulate:
-        from smi_console.server.adapter import build_sim_loop
+        from smi_console.server.adapter import build_live_loop
 
+        where = {"source": opts.source, "support": opts.support}
         try:
-            loop = build_sim_loop(model_dir, support=opts.support)
+            loop = build_live_loop(model_dir, **where)
+        except SourceError:
+            raise
         except Exception as exc:
             if model_dir is None:
                 raise
             banners.append(f"Classifier disabled: model {active.version} did not load ({exc}).")
-            loop = build_sim_loop(None, support=opts.support)
+            loop = build_live_loop(None, **where)
     if loop is None:
         loop = IdleLoop(reason="simulation disabled")
         banners.append("Simulation disabled (--no-sim): frames are empty.")

@@ -1,8 +1,10 @@
 """A live loop without physics: the console's stand-in when no simulation is available.
 
-It ticks at 100 Hz, publishes empty skin frames and zero commands, and keeps the real
+It ticks at 100 Hz, publishes the loop's own snapshot type with empty skin frames and
+zero commands (:func:`~smi_console.control.snapshot.blank_snapshot`), and keeps the real
 safety semantics (latching e-stop, teleop flag), so every page and API call works; the
-banner on the page says that the simulation is off.
+banner on the page says that the simulation is off. An injection is only shown (there is
+no hand to perform it).
 """
 
 from __future__ import annotations
@@ -13,8 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from smi_console.classes import CLASS_SLUGS
+from smi_console.control.safety import SafetyState
+from smi_console.control.snapshot import Snapshot, blank_snapshot
 from smi_console.control.timing import Pacer
-from smi_console.control.worker import Worker
 from smi_console.server.history import FrameRing
 from smi_console.server.live import (
     Command,
@@ -25,9 +29,10 @@ from smi_console.server.live import (
     StopInject,
     SwapModel,
     Teleop,
-    View,
 )
-from smi_console.skin.frame import RATE_HZ, TRAJECTORY_STEPS
+from smi_console.skin.frame import FRAME_WIDTH, RATE_HZ, TRAJECTORY_STEPS
+from smi_console.sources.base import Injection, SourceStatus
+from smi_console.worker import Worker
 
 
 class IdleLoop:
@@ -44,17 +49,42 @@ class IdleLoop:
         self.reason = reason
         self._queue: queue.SimpleQueue[Command] = queue.SimpleQueue()
         self._ring = FrameRing(history)
-        self._view = View(safety=self._safety(False, False))
         self._worker = Worker("smi-idle-loop", self._run)
         self._estop = False
         self._teleop = False
         self._model: str | None = None
         self._inject_until = 0.0
-        self._injecting: dict | None = None
+        self._injecting: dict[str, Injection] | None = None
+        self._view = self._snapshot(0, 0.0)
 
-    @staticmethod
-    def _safety(estop: bool, teleop: bool) -> dict:
-        return {"estop": estop, "watchdog": "ok", "teleop": teleop, "simulation": False}
+    simulation = False  # no physics behind it
+    error: str | None = None  # its ticks cannot fail
+
+    def _snapshot(self, seq: int, t: float) -> Snapshot:
+        safety = SafetyState(
+            estop=self._estop,
+            watchdog=False,
+            malformed=False,
+            side_stopped=(True, True),
+            counts={},
+            last_event=None,
+        )
+        source = SourceStatus(
+            kind="sim",
+            name=f"no simulation ({self.reason})",
+            can_inject=True,
+            note="no physics: an injection is only shown, nothing touches the patches",
+            injecting=self._injecting,
+        )
+        return blank_snapshot(
+            seq,
+            t,
+            safety=safety,
+            teleop=self._teleop,
+            classes=CLASS_SLUGS,
+            source=source,
+            model=self._model,
+        )
 
     def start(self) -> None:
         """Start the tick thread."""
@@ -68,8 +98,8 @@ class IdleLoop:
         """Queue a command for the next tick."""
         self._queue.put(command)
 
-    def view(self) -> View:
-        """The latest view."""
+    def snapshot(self) -> Snapshot:
+        """The latest snapshot."""
         return self._view
 
     def history(self, n: int) -> np.ndarray:
@@ -87,15 +117,16 @@ class IdleLoop:
         elif isinstance(cmd, SwapModel):
             self._model = cmd.name or (None if cmd.model_dir is None else Path(cmd.model_dir).name)
         elif isinstance(cmd, Inject):
-            self._injecting = {"motion": cmd.motion, "sides": list(cmd.sides), "hold": cmd.hold}
-            self._inject_until = float("inf") if cmd.hold else t + cmd.duration_s
+            until = None if cmd.hold else t + cmd.duration_s
+            self._injecting = {s: Injection(cmd.motion, t, until) for s in cmd.sides}
+            self._inject_until = float("inf") if until is None else until
         elif isinstance(cmd, StopInject | ResetScene):
             self._injecting = None
 
     def _run(self, stop: threading.Event) -> None:
         period = 1.0 / RATE_HZ
         seq, t = 0, 0.0
-        frame = np.zeros((2, 301), np.float32)
+        frame = np.zeros((2, FRAME_WIDTH), np.float32)
         frame.setflags(write=False)
         pacer = Pacer(period)
         while not stop.is_set():
@@ -109,13 +140,5 @@ class IdleLoop:
             self._ring.push(frame)
             seq += 1
             t = seq * period
-            self._view = View(
-                seq=seq,
-                t=t,
-                frames=frame,
-                safety=self._safety(self._estop, self._teleop),
-                rtf=1.0,
-                injecting=self._injecting,
-                model=self._model,
-            )
+            self._view = self._snapshot(seq, t)
             pacer.wait(stop.wait)

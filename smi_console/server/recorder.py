@@ -55,7 +55,7 @@ def start_recording(
     with state.lock:
         if state.recording is not None and not state.recording.get("finished"):
             raise RecordingBusyError("a recording is already running; wait for it to finish")
-        start = state.loop.view().seq
+        start = state.loop.snapshot().seq
         rec = {"label": label, "sides": list(sides), "steps": steps, "done": 0, "finished": False}
         state.recording = rec
     inj = state.last_inject
@@ -66,7 +66,7 @@ def start_recording(
         last = start
         try:
             while True:
-                seq = state.loop.view().seq
+                seq = state.loop.snapshot().seq
                 if seq < last:  # the loop restarts its tick count when the scene is reset
                     raise RecordingInterrupted(
                         f"the scene was reset {max(0, last - start) / RATE_HZ:.1f} s into the "

@@ -8,12 +8,13 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from smi_console.control.snapshot import Snapshot
 from smi_console.errors import UnknownNameError
 from smi_console.server.auth import resolve_token
 from smi_console.server.colors import HEAT_MODALITIES
 from smi_console.server.config import ServerConfig
-from smi_console.server.encode import view_json
-from smi_console.server.live import Inject, LiveLoop, View
+from smi_console.server.encode import snapshot_json
+from smi_console.server.live import Inject, LiveLoop
 
 
 @dataclass
@@ -64,7 +65,7 @@ class ConsoleState:
         self.recording: dict[str, Any] | None = None
         self.started = time.time()
         self._enc_lock = threading.Lock()
-        self._enc: tuple[int, Any, str] = (-1, None, "")
+        self._enc: tuple[Snapshot | None, Any, str] = (None, None, "")
 
     def set_heat_modality(self, modality: str) -> None:
         """Colour every page's and the 3D view's heatmaps by ``modality`` (one action).
@@ -79,9 +80,19 @@ class ConsoleState:
             if self.scene_view is not None and hasattr(self.scene_view, "set_modality"):
                 self.scene_view.set_modality(modality)
 
+    def tick_json(self, snap: Snapshot | None = None, *, with_frames: bool = True) -> dict:
+        """The loop's latest tick (or ``snap``) as JSON, with the loop's own error."""
+        loop = self.loop
+        return snapshot_json(
+            snap or loop.snapshot(),
+            simulation=loop.simulation,
+            loop_error=loop.error,
+            with_frames=with_frames,
+        )
+
     def encoded_stream(self) -> str:
         """The stream message for the current tick, encoded once and shared by all clients."""
-        view = self.loop.view()
+        view = self.loop.snapshot()
         extra = self.extra_status(view)
         rec = extra["recording"]
         job = extra["job"] or {}
@@ -93,15 +104,15 @@ class ConsoleState:
             extra["view"]["modality"],
         )
         with self._enc_lock:
-            if self._enc[0] == view.seq and self._enc[1] == key:
+            if self._enc[0] is view and self._enc[1] == key:  # by identity: seq restarts
                 return self._enc[2]
-            msg = view_json(view)
+            msg = self.tick_json(view)
             msg.update(extra)
             text = json.dumps(msg, separators=(",", ":"), default=str)
-            self._enc = (view.seq, key, text)
+            self._enc = (view, key, text)
             return text
 
-    def extra_status(self, view: View | None = None) -> dict[str, Any]:
+    def extra_status(self, view: Snapshot | None = None) -> dict[str, Any]:
         """Non-tick state: revisions, recording, the job's latest progress, banners.
 
         The job part is a summary (state, epoch, the latest epoch's numbers): the page
@@ -109,10 +120,10 @@ class ConsoleState:
         """
         job = self.jobs.summary() if self.jobs is not None else None
         banners = list(self.banners)
-        loop_error = getattr(self.loop, "error", None)
+        loop_error = self.loop.error
         if loop_error:
             banners.append(f"Live loop error (e-stop latched): {loop_error}")
-        if (view or self.loop.view()).model is None:
+        if (view or self.loop.snapshot()).model is None:
             banners.append(
                 "Classifier off: no model is active. Record trajectories and retrain on the "
                 "Train tab, activate a model there, or start with --model DIR."

@@ -21,13 +21,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from smi_console.control.worker import Worker
 from smi_console.errors import UnknownNameError
 from smi_console.server.colors import HEAT_MODALITIES, HeatModality, heat_colors
 from smi_console.server.live import Command, LiveLoop, Poke
 from smi_console.server.meshes import body_meshes, hexagon_prism
 from smi_console.skin.frame import N_CELLS, SIDES, side_index
 from smi_console.skin.layout import CELL_RADIUS_M
+from smi_console.worker import Worker
 
 
 def free_port(host: str = "127.0.0.1") -> int:
@@ -244,7 +244,7 @@ class SceneView:
         tick, last_seq = 0, -1
         next_t = time.perf_counter()
         while not stop.is_set():
-            view = self.loop.view()
+            view = self.loop.snapshot()
             if view.seq != last_seq:
                 last_seq = view.seq
                 try:
@@ -280,7 +280,8 @@ class SceneView:
                 h.position = pose[b, :3]
                 h.wxyz = pose[b, 3:]
                 self.updates["pose"] += 1
-        for name, (pos, wxyz) in view.targets.items():
+        for side, (pos, wxyz) in view.targets.items():
+            name = f"{side}_target"
             h = self._targets.get(name)
             if h is None:
                 h = self.server.scene.add_frame(

@@ -1,7 +1,7 @@
 """One performance of a schedule, frame by frame: the command, tremor and force loop.
 
 The generator (:class:`~smi_console.sim.performer.Performer`) and the console's live hands
-(:class:`~smi_console.control.sim_source.SimSource`) both play a :class:`Performance`:
+(:class:`~smi_console.sources.sim.SimSource`) both play a :class:`Performance`:
 each 10 ms frame it gives the hand command in the canonical patch frame, with the
 operator's tremor and the force loop's pressing depth applied, and :func:`to_world` puts
 it on a patch (mirrored for the left one). So a live injection presses exactly like a

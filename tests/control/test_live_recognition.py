@@ -19,9 +19,9 @@ from smi_console.classes import CLASS_SLUGS
 from smi_console.classifier import StreamingClassifier
 from smi_console.control.commands import Inject, ResetScene, StopInject
 from smi_console.control.loop import TeleopLoop
-from smi_console.control.sim_source import SimSource, build_teleop_scene
 from smi_console.server.bootstrap import shipped_model_dir
 from smi_console.skin.frame import SIDES
+from smi_console.sources.sim import SimSource, build_teleop_scene
 
 pytestmark = pytest.mark.slow
 

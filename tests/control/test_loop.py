@@ -6,7 +6,7 @@ from smi_console.control.commands import EStop, Inject, Release, Teleop
 from smi_console.control.force import force_magnitude
 from smi_console.control.loop import TeleopLoop
 from smi_console.control.mapping import COMMAND_NAMES
-from smi_console.control.source import ReplaySource
+from smi_console.sources.replay import ReplaySource
 
 VX, WHEEL = COMMAND_NAMES.index("vx"), COMMAND_NAMES.index("wheel")
 

@@ -5,8 +5,8 @@ import pytest
 
 from smi_console.control.commands import Poke
 from smi_console.control.loop import TeleopLoop
-from smi_console.control.sim_source import POKE_S, SimSource, build_teleop_scene
 from smi_console.skin.frame import N_CELLS
+from smi_console.sources.sim import POKE_S, SimSource, build_teleop_scene
 
 pytestmark = pytest.mark.slow
 
@@ -26,8 +26,8 @@ def test_a_poke_presses_the_poked_cell_and_reports_it(side):
         for _ in range(int(POKE_S / 0.01)):
             snap = loop.tick()
             forces.append(snap.frames[k].reshape(N_CELLS, 7)[:, :3].sum(1))
-            status = status or source.status()
-        assert status[side]["poke"] == cell  # the console shows which cell is pressed
+            status = status or source.status().injecting
+        assert status[side].poke == cell  # the console shows which cell is pressed
         pressed = np.asarray(forces)[20:].mean(0)  # after the fingertip came down
         assert pressed.max() > 0.1, f"cell {cell}: nothing pressed"
         hits += int(pressed.argmax() == cell)

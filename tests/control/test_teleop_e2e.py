@@ -24,7 +24,7 @@ from smi_console.control.commands import Inject, ResetScene, StopInject
 from smi_console.control.frames import twist_in_base
 from smi_console.control.loop import TeleopLoop
 from smi_console.control.mapping import COMMAND_NAMES, MappingConfig
-from smi_console.control.sim_source import SimSource, build_teleop_scene
+from smi_console.sources.sim import SimSource, build_teleop_scene
 
 pytestmark = pytest.mark.slow
 

@@ -14,7 +14,7 @@ from smi_console.server import ConsoleState, ServerConfig, adapter
 
 @pytest.fixture
 def sim_state(tmp_path: Path):
-    loop = adapter.build_sim_loop(None)
+    loop = adapter.build_live_loop(None)
     loop.start()
     yield ConsoleState(ServerConfig(port=0, viser=False), loop)
     loop.stop()
@@ -47,36 +47,36 @@ def test_a_failing_tick_is_reported_latches_the_estop_and_the_loop_goes_on(sim_s
     loop = sim_state.loop
     fail = _fault(loop, 3)
     t0 = time.monotonic()
-    while fail["n"] > 0 or loop.view().seq < 10:
+    while fail["n"] > 0 or loop.snapshot().seq < 10:
         assert time.monotonic() - t0 < 5
         time.sleep(0.02)
     time.sleep(0.1)
-    view = loop.view()
-    assert "sensor bus fault" in view.safety["loop_error"] and view.safety["estop"] is True
+    view = loop.snapshot()
+    assert "sensor bus fault" in loop.error and view.safety.estop is True
     seq = view.seq
     time.sleep(0.2)
-    assert loop.view().seq > seq  # still ticking
+    assert loop.snapshot().seq > seq  # still ticking
     assert any("sensor bus fault" in b for b in sim_state.extra_status()["banners"])
 
 
 def test_a_run_of_failed_ticks_resets_the_scene_and_says_so(sim_state, monkeypatch) -> None:
     monkeypatch.setattr(adapter, "MAX_FAILED_TICKS", 20)
     loop = sim_state.loop
-    _until(lambda: loop.view().seq > 50)
-    before = loop.view().seq
+    _until(lambda: loop.snapshot().seq > 50)
+    before = loop.snapshot().seq
     left = _fault(loop, 30)  # more than 20 in a row: one reset, then the fault clears
-    _until(lambda: left["n"] == 0 and loop.view().seq > 20)
+    _until(lambda: left["n"] == 0 and loop.snapshot().seq > 20)
     time.sleep(0.1)
-    view = loop.view()
+    view = loop.snapshot()
     assert loop.resets == 1
     assert view.seq < before + 60  # the reset restarted the tick count
-    assert "scene was reset after 20 failed ticks" in view.safety["loop_error"]
-    assert view.safety["estop"] is True  # still latched: the operator releases it
+    assert "scene was reset after 20 failed ticks" in loop.error
+    assert view.safety.estop is True  # still latched: the operator releases it
     banners = sim_state.extra_status()["banners"]
     assert any("scene was reset" in b for b in banners), banners
     seq = view.seq
     time.sleep(0.2)
-    assert loop.view().seq > seq  # ticking again
+    assert loop.snapshot().seq > seq  # ticking again
 
 
 def test_a_fault_that_resets_do_not_clear_stops_the_loop_with_a_clear_message(

@@ -59,10 +59,12 @@ def test_inject_reaches_the_loop(client: TestClient, console_state: ConsoleState
     r = client.post("/api/inject", json={"motion": "push", "patch": "both", "hold": True})
     assert r.json()["sides"] == ["left", "right"]
     time.sleep(0.1)
-    assert console_state.loop.view().injecting["motion"] == "push"
+    touching = console_state.loop.snapshot().source.injecting
+    assert {s: p.motion for s, p in touching.items()} == {"left": "push", "right": "push"}
+    assert client.get("/api/status").json()["injecting"]["left"]["until"] is None  # held
     client.post("/api/inject/stop")
     time.sleep(0.1)
-    assert console_state.loop.view().injecting is None
+    assert console_state.loop.snapshot().source.injecting is None
 
 
 def test_estop_latches_until_released_and_blocks_teleop(client: TestClient) -> None:
@@ -224,7 +226,7 @@ def test_models_list_activate_and_rollback(
         reg.add(tiny_model(tmp_path / f"m{k}", seed=k), copy=True, metrics={"acc": 0.5 + k / 10})
     assert client.post("/api/models/v0002/activate").json()["version"] == "v0002"
     time.sleep(0.1)
-    assert console_state.loop.view().model == "v0002"
+    assert console_state.loop.snapshot().model == "v0002"
     assert client.post("/api/models/rollback").json()["version"] == "v0001"
     listing = client.get("/api/models").json()
     assert listing["active"] == "v0001" and [v["version"] for v in listing["items"]] == [
@@ -249,7 +251,7 @@ def test_a_model_that_does_not_load_is_never_active(
     time.sleep(0.1)
     assert reg.active().version == "v0001"
     assert client.get("/api/models").json()["active"] == "v0001"
-    assert console_state.loop.view().model == "v0001"
+    assert console_state.loop.snapshot().model == "v0001"
     assert client.get("/api/status").json()["revs"]["models"] == revs
 
 

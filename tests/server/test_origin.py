@@ -59,7 +59,7 @@ def test_a_post_from_another_origin_is_403_and_does_nothing(
     import time
 
     time.sleep(0.1)
-    assert console_state.loop.view().safety["estop"] is False
+    assert console_state.loop.snapshot().safety.estop is False
 
 
 def test_the_consoles_own_origin_and_scripts_without_origin_pass(local: TestClient) -> None:

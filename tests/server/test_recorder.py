@@ -14,9 +14,9 @@ from smi_console.server.recorder import start_recording
 
 @pytest.fixture
 def sim_state(tmp_path: Path):
-    from smi_console.server.adapter import build_sim_loop
+    from smi_console.server.adapter import build_live_loop
 
-    loop = build_sim_loop(None)
+    loop = build_live_loop(None)
     loop.start()
     ds = Dataset(tmp_path / "data")
     yield ConsoleState(ServerConfig(port=0, viser=False), loop, dataset=ds)

@@ -16,7 +16,7 @@ from fastapi.testclient import TestClient
 from pydantic import BaseModel, TypeAdapter
 
 from smi_console.server import ConsoleState, TrainingJobs, live
-from smi_console.server.encode import view_json
+from smi_console.server.encode import snapshot_json
 from smi_console.server.registry import normalize_metrics
 from smi_console.server.schemas.live import LiveView
 from smi_console.server.schemas.models import ModelList
@@ -29,7 +29,7 @@ from smi_console.server.suggest import suggestions
 # What /api/status adds to the view and the stream's extras (built in the handler itself).
 STATUS_OWN = {"uptime_s", "viser_url", "auth", "available", "last_inject"}
 # The parts of the answers whose shape the console cannot know (see schemas/base.py).
-LOOSE = {"Status.injecting"}
+LOOSE: set[str] = set()
 
 
 def quick_trainer(
@@ -152,7 +152,7 @@ def test_the_answers_keep_every_key_the_console_builds(
         _until(lambda: state.jobs.status()["state"] != "running")
 
         status = client.get("/api/status").json()
-        source = {**view_json(state.loop.view(), with_frames=False), **state.extra_status()}
+        source = {**state.tick_json(with_frames=False), **state.extra_status()}
         assert set(status) - set(source) == STATUS_OWN
         assert set(status) == set(Status.model_fields)
         assert status["recording"]["ids"] and status["job"]["last"]  # the sparse keys came
@@ -213,16 +213,15 @@ def test_keys_sent_only_in_some_states_stay_absent_otherwise(model: Any, source:
     assert _serialised(model, source) == source
 
 
-def test_the_simulated_loop_s_view_keeps_every_key() -> None:
-    """The simulated robot's loop sends more safety keys than the idle stand-in, and
-    what its hands do in a shape of its own; a failed tick adds its error."""
-    from smi_console.server.adapter import build_sim_loop
+def test_the_simulated_loop_s_ticks_keep_every_key() -> None:
+    """The simulated robot's loop sends what its hands do; a failed tick adds its error."""
+    from smi_console.server.adapter import build_live_loop
 
-    loop = build_sim_loop(None)
+    loop = build_live_loop(None)
     loop.start()
     try:
         loop.submit(live.Poke(side="left", cell=3))
-        _until(lambda: "poke" in ((loop.view().injecting or {}).get("left") or {}), 10.0)
+        _until(lambda: (loop.snapshot().source.injecting or {}).get("left") is not None, 10.0)
         source = loop.loop.source
         read, failures = source.read, [1]
 
@@ -232,11 +231,15 @@ def test_the_simulated_loop_s_view_keeps_every_key() -> None:
                 raise RuntimeError("sensor bus fault")
             return read(t)
 
-        views = [view_json(loop.view(), with_frames=False)]
+        def tick() -> dict:
+            return snapshot_json(loop.snapshot(), loop_error=loop.error, with_frames=False)
+
+        views = [tick()]
         source.read = flaky
-        _until(lambda: "loop_error" in loop.view().safety, 10.0)
-        views.append(view_json(loop.view(), with_frames=False))
-        assert {"malformed", "side_stopped", "ik", "last_event"} <= set(views[0]["safety"])
+        _until(lambda: loop.error is not None, 10.0)
+        views.append(tick())
+        assert views[0]["injecting"]["left"]["poke"] == 3
+        assert "loop_error" in views[1]["safety"]
         for view in views:
             assert not _key_diffs(_serialised(LiveView, view), view)
     finally:

@@ -10,7 +10,7 @@ from pydantic import Field
 
 from smi_console.classes import CLASS_SLUGS, display_name
 from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
-from smi_console.server.encode import COMMAND_NAMES, view_json
+from smi_console.server.encode import COMMAND_NAMES
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state
 from smi_console.server.routers.errors import ERROR_RESPONSES
@@ -41,7 +41,7 @@ def operator_names() -> list[str]:
 @router.get("/status", summary="Live state, versions and what is available")
 def status(state: ConsoleState = Depends(get_state)) -> Status:
     """The current view (without frames) plus server information."""
-    out = view_json(state.loop.view(), with_frames=False)
+    out = state.tick_json(with_frames=False)
     out.update(state.extra_status())
     out.update(
         {

@@ -1,4 +1,4 @@
-"""The live view of one loop tick as JSON (``encode.view_json``), without the frames."""
+"""One loop tick as JSON (``encode.snapshot_json``), without the frames."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from typing import Annotated, Literal, TypeVar
 
 from pydantic import MISSING, BaseModel, Field
 
-from smi_console.server.schemas.base import JsonBag, sometimes
+from smi_console.server.schemas.base import sometimes
 
 T = TypeVar("T")
 # Fixed lengths as bounded lists, not tuples: a tuple's schema (prefixItems) is valid
@@ -16,25 +16,63 @@ Position = Annotated[list[float], Field(min_length=3, max_length=3)]  # x, y, z
 
 
 class Safety(BaseModel):
-    """The safety state of the tick.
-
-    Every live loop sends ``estop``, ``watchdog``, ``teleop`` and ``simulation``; the
-    simulated robot's loop adds the safety layer's details (in this order), and the
-    console adds an error line when a command or a tick fails.
-    """
+    """The safety state of the tick (the same keys from every live loop), and an error
+    line when a command or a tick fails."""
 
     estop: bool = Field(description="the e-stop is latched (release it to move again)")
     watchdog: Literal["ok", "overdue"] = Field(description="overdue: no good skin frame lately")
-    malformed: bool | MISSING = sometimes("a malformed-frame fault is active (simulation)")
-    side_stopped: PerPatch[bool] | MISSING = sometimes(
-        "per patch (left, right): commands stopped by No touch or low force (simulation)"
+    malformed: bool = Field(description="a malformed-frame fault is active")
+    side_stopped: PerPatch[bool] = Field(
+        description="per patch (left, right): commands stopped (No touch, low force, silent)"
+    )
+    side_stale: PerPatch[bool] = Field(
+        description="per patch: stopped because that patch sent no frame within the watchdog's timeout"
     )
     teleop: bool = Field(description="teleoperation is enabled")
-    ik: str | MISSING = sometimes('"ok", or why the last IK step was not applied (simulation)')
+    ik: str = Field(description='"ok", or why the last IK step was not applied')
     simulation: bool = Field(description="false: no physics (the idle stand-in loop)")
-    last_event: str | None | MISSING = sometimes("the latest safety event, in words (simulation)")
+    last_event: str | None = Field(description="the latest safety event, in words")
     last_error: str | MISSING = sometimes("the last command the loop could not carry out")
     loop_error: str | MISSING = sometimes("why the last tick failed (the e-stop was latched)")
+
+
+class Stream(BaseModel):
+    """A network source's counters since it started (sequence numbers per patch)."""
+
+    received: int = Field(description="well-formed datagrams received")
+    lost: int = Field(description="frames never received (gaps skipped at playout)")
+    duplicated: int = Field(description="datagrams whose sequence number had already come")
+    reordered: int = Field(description="datagrams that came after a newer one, still played")
+    late: int = Field(description="datagrams that came after their turn (dropped)")
+    dropped: int = Field(description="frames dropped to keep the playout buffer short")
+    malformed: int = Field(description="datagrams refused (see last_malformed)")
+    restarts: int = Field(description="times a patch's sequence restarted")
+    rate_hz: PerPatch[float] = Field(description="per patch: frames received in the last second")
+    latency_ms: float | None = Field(description="median sensor timestamp → playout (ms)")
+    latency_p95_ms: float | None = Field(description="its 95th percentile (ms)")
+    last_malformed: str = Field(description="why the last refused datagram was refused")
+    silent_s: float | None = Field(description="seconds since the last good datagram")
+
+
+class Source(BaseModel):
+    """Where the loop's skin frames come from."""
+
+    kind: Literal["sim", "replay", "udp", "bag"] = Field(description="which source")
+    name: str = Field(description="where its frames come from, in words")
+    can_inject: bool = Field(description="whether the simulated hand can perform motions")
+    note: str = Field(description="why it cannot (shown beside the injection controls)")
+    position: PerPatch[int] | None = Field(description="a recording's [frame, of]")
+    looping: bool = Field(description="a recording starts again at its end")
+    stream: Stream | MISSING = sometimes("a network source's counters")
+
+
+class Touch(BaseModel):
+    """What the simulated hand does on one patch."""
+
+    motion: str = Field(description="class slug of the motion (poke: a cell pressed)")
+    since: float = Field(description="loop time it started (s)")
+    until: float | None = Field(description="loop time the hand is released; null while held")
+    poke: int | MISSING = sometimes("the poked cell")
 
 
 class LiveView(BaseModel):
@@ -55,9 +93,11 @@ class LiveView(BaseModel):
     safety: Safety
     latency_ms: dict[str, float] = Field(description="per stage: the last tick's time (ms)")
     rtf: float = Field(description="real-time factor over the last second")
-    # What the frame source is doing: its own shape (the simulated hands: per side the
-    # motion and its times; the idle stand-in: motion, sides, hold; a replay: position).
-    injecting: JsonBag | None = Field(description="what the hand is doing; null when idle")
+    injecting: dict[Literal["left", "right"], Touch] | None = Field(
+        description="per patch, what the simulated hand does; null when idle"
+    )
+    source: Source | None = Field(description="where the skin frames come from")
+    frame_valid: PerPatch[bool] = Field(description="per patch: it delivered a frame this tick")
     model: str | None = Field(description="the active classifier; null when off")
     targets: dict[str, Position] = Field(
         description="commanded end-effector target positions (m, world)"

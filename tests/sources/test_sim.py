@@ -6,12 +6,12 @@ import pytest
 from smi_console.classes import CLASS_SLUGS
 from smi_console.control.commands import Inject
 from smi_console.control.loop import TeleopLoop
-from smi_console.control.sim_source import SimSource, build_teleop_scene, hand_name
 from smi_console.sim.hand import Hand
 from smi_console.sim.operators import MotionParams, get_operator
 from smi_console.sim.performer import Performer, Schedule, performer_scene
 from smi_console.sim.scene import SceneConfig
 from smi_console.skin.frame import N_CELLS, SIDES
+from smi_console.sources.sim import SimSource, build_teleop_scene, hand_name
 
 pytestmark = pytest.mark.slow
 
@@ -103,7 +103,7 @@ def test_an_injection_runs_the_generators_performance(side, slug):
     for _ in range(steps):
         source.begin(scene.time)
         scene.step(spf)
-        live.append(source.read(scene.time)[SIDES.index(side)])
+        live.append(source.read(scene.time).values[SIDES.index(side)])
     live = np.asarray(live)
 
     # Over the first 0.1 s both hands follow the same targets and the patches report the

@@ -15,7 +15,6 @@ robot.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
 
 import mujoco
 import numpy as np
@@ -32,7 +31,8 @@ from smi_console.sim.supports import settle_supports
 from smi_console.skin.frame import SIDES, Side
 from smi_console.skin.layout import patch_layout
 
-from .commands import Inject, Poke, StopInject
+from .base import Injection, SourceFrame, SourceStatus
+from .intents import Inject, Poke, SourceIntent, StopInject
 
 PARK = {"left": np.array([0.0, 1.5, 2.0]), "right": np.array([0.0, -1.5, 2.0])}
 POKE_S = 0.6  # length of a poke (s)
@@ -42,6 +42,12 @@ POKE_N = 3.0  # fingertip force of a poke (N)
 def hand_name(side: Side) -> str:
     """Name prefix of the hand that operates ``side``'s patch."""
     return f"{side}_hand"
+
+
+def build_robot_scene(support: str = "elastomer", seed: int = 0) -> Scene:
+    """The robot scene without operator hands (for sources other than the simulation)."""
+    config = SceneConfig(kind="robot", support=support, seed=seed)  # type: ignore[arg-type]
+    return Scene(config, build_spec(config))
 
 
 def build_teleop_scene(
@@ -88,7 +94,7 @@ class SimSource:
         self._touch = np.zeros(2)
 
     # -- injection ---------------------------------------------------------------------
-    def handle(self, intent: Any, t: float) -> bool:
+    def handle(self, intent: SourceIntent, t: float) -> bool:
         """Start (Inject, Poke) or end (StopInject) motions; other intents are not ours."""
         if isinstance(intent, StopInject):
             for side in self.sides:
@@ -195,8 +201,8 @@ class SimSource:
             self.hands[side].set_target(data, pos, quat)
             self.hands[side].set_posture(data, local.posture)
 
-    def read(self, t: float) -> np.ndarray:
-        """The ``(2, 301)`` frame of both patches for the tick that just ended."""
+    def read(self, t: float) -> SourceFrame:
+        """Both patches' frame for the tick that just ended, with the true pad forces."""
         data = self.scene.data
         out = np.zeros((2, 301), np.float32)
         for k, side in enumerate(SIDES):
@@ -205,18 +211,27 @@ class SimSource:
                 raw = readout.raw(data)  # = readout.frame(data), keeping the pad forces
                 out[k] = readout.firmware.process(raw.force, raw.distance, raw.accel)
                 self._touch[k] = float(np.sum(raw.force))
-        return out
+        valid = (SIDES[0] in self.sides, SIDES[1] in self.sides)
+        return SourceFrame(out, valid, stamp=t, contact_force=self._touch.copy())
 
     def contact_force(self) -> np.ndarray:
         """``(2,)`` true total pad force per patch at the end of the last tick (N)."""
         return self._touch.copy()
 
-    def status(self) -> dict[str, Any] | None:
-        """What each hand is doing (``None`` when both are parked)."""
+    def status(self) -> SourceStatus:
+        """The simulation, and what each hand is doing (``injecting`` is ``None`` when
+        both are parked)."""
         active = {
-            s: {"motion": p.motion, "since": p.start, "until": p.end}
-            | ({} if p.cell is None else {"poke": p.cell})
+            s: Injection(p.motion, p.start, p.end if np.isfinite(p.end) else None, poke=p.cell)
             for s, p in self._play.items()
             if p is not None
         }
-        return active or None
+        return SourceStatus(
+            kind="sim",
+            name=f"simulation ({self.scene.config.support} support)",
+            can_inject=True,
+            injecting=active or None,
+        )
+
+    def close(self) -> None:
+        """Nothing to release (the loop owns the scene)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 import time
 
-from smi_console.control.worker import Worker
+from smi_console.worker import Worker
 
 
 def test_a_worker_runs_until_stopped_and_can_start_again() -> None:
