@@ -19,10 +19,13 @@ from smi_console.errors import SmiError
 _COMMANDS: tuple[tuple[str, str], ...] = (
     ("generate", "generate"),
     ("dataset", "dataset"),
+    ("session", "session"),
     ("train", "train"),
     ("evaluate", "evaluate"),
     ("teleop", "teleop"),
     ("serve", "serve"),
+    ("skin", "skin"),
+    ("skin-send", "skin_send"),
     ("experiment", "experiment"),
     ("bench", "bench"),
 )
