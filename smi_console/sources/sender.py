@@ -109,17 +109,7 @@ def send(
                     exhausted = True
                 else:
                     report.frames += 1
-                    for k, side in enumerate(SIDES):
-                        data = encode(side, seq, next_tick, frame[k], encoding=cfg.encoding)
-                        if cfg.loss and rng.random() < cfg.loss:
-                            report.lost += 1
-                            continue
-                        copies = 2 if cfg.duplicate and rng.random() < cfg.duplicate else 1
-                        report.duplicated += copies - 1
-                        for _ in range(copies):
-                            delay = int(rng.uniform(0, cfg.jitter_ms) * 1e6) if cfg.jitter_ms else 0
-                            heapq.heappush(queue, (next_tick + delay, order, data))
-                            order += 1
+                    order = _enqueue(queue, order, frame, seq, next_tick, cfg, rng, report)
                     seq += 1
                     if on_frame is not None:
                         on_frame(report.frames)
@@ -137,6 +127,31 @@ def send(
         sock.close()
     report.seconds = (time.time_ns() - start) / 1e9
     return report
+
+
+def _enqueue(
+    queue: list[tuple[int, int, bytes]],
+    order: int,
+    frame: np.ndarray,
+    seq: int,
+    tick_ns: int,
+    cfg: SendConfig,
+    rng: np.random.Generator,
+    report: SendReport,
+) -> int:
+    """Schedule both patches' datagrams of one frame (lost, duplicated, jittered)."""
+    for k, side in enumerate(SIDES):
+        data = encode(side, seq, tick_ns, frame[k], encoding=cfg.encoding)
+        if cfg.loss and rng.random() < cfg.loss:
+            report.lost += 1
+            continue
+        copies = 2 if cfg.duplicate and rng.random() < cfg.duplicate else 1
+        report.duplicated += copies - 1
+        for _ in range(copies):
+            delay = int(rng.uniform(0, cfg.jitter_ms) * 1e6) if cfg.jitter_ms else 0
+            heapq.heappush(queue, (tick_ns + delay, order, data))
+            order += 1
+    return order
 
 
 def store_frames(path: str, *, loop: bool = True) -> Iterator[np.ndarray]:
