@@ -109,7 +109,16 @@ def send(
                     exhausted = True
                 else:
                     report.frames += 1
-                    order = _enqueue(queue, order, frame, seq, next_tick, cfg, rng, report)
+                    order = _enqueue(
+                        queue,
+                        order,
+                        frame,
+                        seq=seq,
+                        tick_ns=next_tick,
+                        cfg=cfg,
+                        rng=rng,
+                        report=report,
+                    )
                     seq += 1
                     if on_frame is not None:
                         on_frame(report.frames)
@@ -133,6 +142,7 @@ def _enqueue(
     queue: list[tuple[int, int, bytes]],
     order: int,
     frame: np.ndarray,
+    *,
     seq: int,
     tick_ns: int,
     cfg: SendConfig,
