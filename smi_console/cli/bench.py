@@ -21,6 +21,8 @@ CONCERNS: dict[str, str] = {
     "console": "server CPU of the visual updates with browser clients connected; "
     "--minutes M: a soak (RSS, real-time factor, dropped frames)",
     "kills": "kill -9 during generate, a console record and a retrain; nothing lost",
+    "source": "the live loop on the UDP source: a clean stream vs loss and jitter, and the "
+    "stop time after the driver is killed",
 }
 
 

@@ -22,6 +22,7 @@ _ACTIONS = (
     ),
     ("export", "write the whole dataset to one portable .npz file"),
     ("import", "create a store from an exported .npz file"),
+    ("import-bag", "add the labelled trajectories of a ROS 2 bag to a store (docs/ros.md)"),
     ("relabel", "give a trajectory another class (undoable)"),
     ("tag", "add tags to a trajectory (undoable)"),
     ("untag", "remove tags from a trajectory (undoable)"),
@@ -42,6 +43,17 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
             ap.add_argument(
                 "--mark-imported", action="store_true", help="set every source to 'imported'"
             )
+            continue
+        if name == "import-bag":
+            ap.add_argument("bag", help="a rosbag2 folder, .db3 or .mcap with smi_msgs topics")
+            ap.add_argument("--into", required=True, help="store directory (created if none)")
+            ap.add_argument(
+                "--label-topic", default=None, help="the SkinLabel topic (default /smi/label)"
+            )
+            ap.add_argument(
+                "--mark-imported", action="store_true", help="set every source to 'imported'"
+            )
+            ap.add_argument("--no-progress", action="store_true", help="no progress bar")
             continue
         ap.add_argument("dir", help="store directory")
         if name in ("relabel", "tag", "untag", "delete", "restore"):
@@ -92,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
         ids = import_new_store(args.file, args.out, mark_imported=args.mark_imported)
         print(f"imported {len(ids)} trajectories into {args.out}")
         return 0
+    if action == "import-bag":
+        return _import_bag(args)
     if action == "check":
         return _check(args)
     readonly = action in ("info", "list", "plot", "export", "separability")
@@ -128,6 +142,23 @@ def run(args: argparse.Namespace) -> int:
         elif action == "undo":
             e = store.undo()
             print(f"undid {e.op} of trajectory {e.trajectory_id} ({e.after} -> {e.before})")
+    return 0
+
+
+def _import_bag(args: argparse.Namespace) -> int:
+    from smi_console.data.bag_import import import_bag
+    from smi_console.data.bag_layout import LABEL_TOPIC
+
+    r = import_bag(
+        args.bag,
+        args.into,
+        label_topic=args.label_topic or LABEL_TOPIC,
+        mark_imported=args.mark_imported,
+        progress=not args.no_progress,
+    )
+    skipped = f", skipped {r.skipped} already there" if r.skipped else ""
+    made = " (new store)" if r.created else ""
+    print(f"imported {len(r.ids)} trajectories into {args.into}{made}{skipped}")
     return 0
 
 

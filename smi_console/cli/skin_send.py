@@ -18,7 +18,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
             "motions in turn) or from a store, with optional loss, jitter and duplicates."
         ),
     )
-    p.add_argument("--from", dest="source", default="sim", help="sim (default) or store:DIR")
+    p.add_argument(
+        "--from",
+        dest="source",
+        default="sim",
+        help="sim (default: the simulated hands), store:DIR or replay:STORE_OR_NPY",
+    )
     p.add_argument("--to", required=True, help="the receiver, udp://HOST:PORT")
     p.add_argument("--rate", type=float, default=100.0, help="frames per second (default 100)")
     p.add_argument("--loss", type=float, default=0.0, help="probability a datagram is lost")
@@ -28,7 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "--encoding", choices=("float32", "counts"), default="float32", help="value encoding"
     )
     p.add_argument("--seconds", type=float, default=None, help="stop after this long")
-    p.add_argument("--once", action="store_true", help="a store: send it once, do not loop")
+    p.add_argument("--once", action="store_true", help="a recording: send it once, no loop")
     p.add_argument("--motions", default="", help="sim: comma-separated motions (default: all)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument("--seed", type=int, default=0)
@@ -42,8 +47,8 @@ def run(args: argparse.Namespace) -> int:
         SendConfig,
         parse_target,
         send,
+        recorded_frames,
         sim_frames,
-        store_frames,
     )
 
     to = parse_target(args.to)
@@ -60,10 +65,11 @@ def run(args: argparse.Namespace) -> int:
         for m in motions:
             check_choice("contact-motion class", m, CLASS_SLUGS)
         frames = sim_frames(support=args.support, seed=args.seed, motions=motions)
-    elif args.source.startswith("store:"):
-        frames = store_frames(args.source[len("store:") :], loop=not args.once)
+    elif args.source.startswith(("store:", "replay:")):
+        path = args.source.partition(":")[2]
+        frames = recorded_frames(path, loop=not args.once)
     else:
-        raise SourceError(f"--from {args.source!r}: expected sim or store:DIR")
+        raise SourceError(f"--from {args.source!r}: expected sim, store:DIR or replay:PATH")
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

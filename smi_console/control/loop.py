@@ -300,7 +300,8 @@ class TeleopLoop:
                 self.ft = np.stack([pseudo_force_vector(frames[k], s) for k, s in enumerate(SIDES)])
                 probs = self.probs if self.probs is not None else np.stack([self._no_touch] * 2)
                 self.mapper.push(probs, np.linalg.norm(self.ft, axis=1))
-            if self.seq % self.config.mapping.steps_per_command == 0:
+            command_tick = self.seq % self.config.mapping.steps_per_command == 0
+            if command_tick or self.safety.overdue(t):  # a stalled source stops at once, not at 20 Hz
                 self._command_tick(t)
         with timer.stage("ik"):
             if self.seq % self.config.ik_every == 0:

@@ -145,6 +145,12 @@ class SafetyMonitor:
         self._estop = False
         self._prev[:] = 0.0
 
+    def overdue(self, t: float) -> bool:
+        """Whether the watchdog's timeout has passed without a good frame, and the gate
+        has not stopped the commands for it yet (the loop then gates at once)."""
+        late = t - self._last_good > self.config.watchdog_timeout_s + 1e-9
+        return late and not self._watchdog
+
     @property
     def estopped(self) -> bool:
         """Whether the e-stop is latched."""

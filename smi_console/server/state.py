@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from smi_console.control.snapshot import Snapshot
-from smi_console.errors import UnknownNameError
+from smi_console.errors import StateConflictError, UnknownNameError
 from smi_console.server.auth import resolve_token
 from smi_console.server.colors import HEAT_MODALITIES
 from smi_console.server.config import ServerConfig
@@ -79,6 +79,19 @@ class ConsoleState:
             self.heat_modality = modality
             if self.scene_view is not None and hasattr(self.scene_view, "set_modality"):
                 self.scene_view.set_modality(modality)
+
+    def check_can_inject(self) -> None:
+        """Raise unless the loop's frame source can perform motions.
+
+        Raises:
+            StateConflictError: it cannot (a real skin, a recording), with the reason.
+        """
+        src = self.loop.snapshot().source
+        if src is not None and not src.can_inject:
+            raise StateConflictError(
+                f"the frame source ({src.name}) cannot inject motions: {src.note}; "
+                "touch the patch itself, or serve with --source sim"
+            )
 
     def tick_json(self, snap: Snapshot | None = None, *, with_frames: bool = True) -> dict:
         """The loop's latest tick (or ``snap``) as JSON, with the loop's own error."""

@@ -4,8 +4,9 @@ A receiver thread decodes datagrams into one playout buffer per patch; the live 
 :meth:`UdpSource.read` takes one frame per patch per tick. The buffer is a small jitter
 buffer: the next expected sequence number is played when it is there; when it is
 missing, the buffer waits up to ``playout_delay_s`` for it (a reordered datagram) and
-then skips it (lost). Frames beyond ``max_depth`` are dropped oldest first, so a burst
-never builds latency. Every fault is counted (:class:`~.base.StreamStats`): lost,
+then skips it (lost). Frames beyond ``max_depth`` are dropped oldest first, and a queue
+that stood for a whole second is drained to one frame, so neither a burst nor a slow
+start builds lasting latency. Every fault is counted (:class:`~.base.StreamStats`): lost,
 duplicated, reordered, late (arrived after its turn), dropped and malformed datagrams,
 and restarts (a sender that restarts its sequence, or a silence over ``resync_s``).
 
@@ -48,6 +49,8 @@ class UdpConfig:
         max_depth: frames buffered per patch beyond which the oldest are dropped.
         resync_s: a patch silent this long starts its sequence afresh when it resumes.
         max_jump: a sequence jump larger than this (either way) is a sender restart.
+        drain_every: every this many ticks, frames that waited the whole time (a standing
+            queue) are dropped but one, so the latency returns to one frame plus jitter.
         recv_buffer: the socket's receive buffer (bytes).
     """
 
@@ -55,6 +58,7 @@ class UdpConfig:
     max_depth: int = 8
     resync_s: float = 0.5
     max_jump: int = 10_000
+    drain_every: int = 100
     recv_buffer: int = 1 << 20
 
     def __post_init__(self) -> None:
@@ -99,6 +103,8 @@ class _Lane:
         self.last_values = np.zeros(FRAME_WIDTH, np.float32)
         self.arrivals: deque[int] = deque()
         self.latency_ms: deque[float] = deque(maxlen=_LATENCIES)
+        self._low = 1 << 30  # fewest frames left waiting after a take, this second
+        self._takes = 0
         self.counts = dict.fromkeys(
             ("received", "lost", "duplicated", "reordered", "late", "dropped", "restarts"), 0
         )
@@ -154,9 +160,29 @@ class _Lane:
         entry = self.pending.pop(first)
         self.next = (first + 1) & 0xFFFFFFFF
         self.played.append(first)
+        self._drain()
         self.last_values = entry.values
         self.latency_ms.append((now - entry.stamp_ns) / 1e6)
         return first, entry
+
+
+    def _drain(self) -> None:
+        """Once a second: frames that waited the whole second are surplus (a standing
+        queue after a burst or a start) and only add latency; drop them, oldest first."""
+        self._low = min(self._low, len(self.pending))
+        self._takes += 1
+        if self._takes < self.cfg.drain_every:
+            return
+        surplus = self._low - 1  # keep one frame in hand against jitter
+        if surplus > 0 and self.next is not None:
+            nxt = self.next
+            for seq in sorted(self.pending, key=lambda q: _ahead(q, nxt))[:surplus]:
+                del self.pending[seq]
+                self.played.append(seq)
+                self.counts["dropped"] += 1
+            rest = sorted(self.pending, key=lambda q: _ahead(q, nxt))
+            self.next = rest[0] if rest else self.next
+        self._low, self._takes = 1 << 30, 0
 
 
 class UdpSource:

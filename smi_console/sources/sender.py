@@ -93,6 +93,7 @@ def send(
     queue: list[tuple[int, int, bytes]] = []  # (due ns, order, datagram)
     order = 0
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    ahead = next(frames, None)  # builds the producer (a scene, a store) before the clock
     start = time.time_ns()
     end = None if seconds is None else start + int(seconds * 1e9)
     next_tick = start
@@ -104,7 +105,9 @@ def send(
             if stop is not None and stop.is_set():
                 break
             if not exhausted and now >= next_tick and (end is None or next_tick < end):
-                frame = next(frames, None)
+                frame, ahead = ahead, None
+                if frame is None:
+                    frame = next(frames, None)
                 if frame is None:
                     exhausted = True
                 else:
@@ -123,7 +126,7 @@ def send(
                     if on_frame is not None:
                         on_frame(report.frames)
                 next_tick += period_ns
-                if now - next_tick > 100 * period_ns:  # far behind (a stall): skip ahead
+                if now - next_tick > 5 * period_ns:  # behind (a stall): skip, do not burst
                     next_tick = now
             while queue and queue[0][0] <= now:
                 sock.sendto(heapq.heappop(queue)[2], to)
@@ -164,13 +167,14 @@ def _enqueue(
     return order
 
 
-def store_frames(path: str, *, loop: bool = True) -> Iterator[np.ndarray]:
-    """A store's trajectories as ``(2, 301)`` frames, each patch playing its own lane."""
-    from .replay import store_lanes
+def recorded_frames(path: str, *, loop: bool = True) -> Iterator[np.ndarray]:
+    """A store's trajectories (each patch playing its own lane) or a ``.npy`` of
+    ``(T, 2, 301)`` frames, as ``(2, 301)`` frames."""
+    from .replay import open_replay
 
-    lanes = store_lanes(path)
+    frames = open_replay(path).frames
     while True:
-        yield from lanes
+        yield from frames
         if not loop:
             return
 

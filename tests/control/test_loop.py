@@ -68,7 +68,7 @@ def test_frames_that_stop_zero_every_command_within_100_ms_and_one_tick(robot_sc
     t_last = s.t
     while np.any(loop.snapshot().commands != 0):
         loop.tick()
-        assert loop.snapshot().t - t_last <= 0.1 + 0.05 + 1e-9
+        assert loop.snapshot().t - t_last <= 0.1 + 0.01 + 1e-9  # checked every tick
     assert loop.snapshot().safety.watchdog
     loop.run(0.5)
     assert loop.snapshot().safety.counts == {"watchdog": 1}

@@ -43,8 +43,8 @@ def test_a_sender_that_dies_stops_the_robot_within_the_watchdog_and_it_resumes(
     assert np.abs(fed[-1].commands).max() > 0  # both pushes drove the robot
     t_last = fed[-1].t
     tripped = next(s for s in first if s.t > t_last and s.safety.watchdog)
-    # the watchdog's timeout (0.1 s), checked at the next 20 Hz command tick
-    assert tripped.t - t_last <= 0.1 + 0.05 + 1e-6
+    # the watchdog's timeout (0.1 s), checked every tick (10 ms)
+    assert tripped.t - t_last <= 0.1 + 0.01 + 1e-6
     assert np.all(tripped.commands == 0)
     assert all(np.all(s.commands == 0) for s in first if s.t >= tripped.t)
     resumed = snaps[n_first:]

@@ -61,8 +61,8 @@ function keys() {
     const sel = $("inj-motion");
     const k = ev.key;
     if (k === "Escape" || k === "e" || k === "E") estop();
-    else if (k === "i" || k === "I") fire();
-    else if (k === "h" || k === "H") toggleHold();
+    else if ((k === "i" || k === "I") && !ui.injectOff) fire();
+    else if ((k === "h" || k === "H") && !ui.injectOff) toggleHold();
     else if (k === "t" || k === "T") teleop();
     else if (k === "1" || k === "2" || k === "3") $("inj-patch").value = ["left", "right", "both"][+k - 1];
     else if (k === "[" || k === "]") sel.selectedIndex = (sel.selectedIndex + (k === "]" ? 1 : sel.options.length - 1)) % sel.options.length;
@@ -75,6 +75,33 @@ function keys() {
 }
 
 function pill(id, text, cls) { const el = $(id); el.textContent = text; el.className = "pill " + (cls || ""); }
+
+// Where frames come from; a source that cannot inject disables the injection controls.
+function renderSource(m) {
+  const src = m.source;
+  if (!src) { pill("pill-source", "no source", "warn"); return; }
+  const st = src.stream;
+  let text = "source " + src.kind, cls = "ok";
+  if (st) {
+    const rate = Math.min(...st.rate_hz);
+    text = `${src.name} ${rate.toFixed(0)} Hz · lost ${st.lost} · late ${st.late}` + (st.malformed ? ` · bad ${st.malformed}` : "");
+    if (st.silent_s === null || st.silent_s > 0.1) { text = `${src.name} silent` + (st.silent_s ? ` ${st.silent_s.toFixed(1)} s` : ""); cls = "bad"; }
+    else if (rate < 90) cls = "warn";
+  } else if (src.position) {
+    text = `${src.kind} ${src.position[0]}/${src.position[1]}` + (src.looping ? " ⟳" : "");
+  }
+  const stale = (m.safety && m.safety.side_stale) || [];
+  ["left", "right"].forEach((s, i) => { if (stale[i]) { text += ` · ${s} silent`; cls = "bad"; } });
+  pill("pill-source", text, cls);
+  $("pill-source").title = src.name + (src.note ? " — " + src.note : "");
+  const off = !src.can_inject;
+  if (off !== ui.injectOff) {
+    ui.injectOff = off;
+    ["btn-inject", "btn-hold"].forEach((id) => { $(id).disabled = off; });
+    $("inject-off").textContent = off ? `Injection off: ${src.note}.` : "";
+    $("inject-off").classList.toggle("hidden", !off);
+  }
+}
 
 function render(m) {
   const names = ui.meta.class_names;
@@ -106,6 +133,7 @@ function render(m) {
   $("btn-teleop").textContent = "Teleop: " + (sf.teleop ? "on" : "off");
   $("btn-teleop").classList.toggle("active", !!sf.teleop);
   pill("pill-sim", sf.simulation === false ? "sim off" : "sim t=" + m.t.toFixed(1) + " s", sf.simulation === false ? "warn" : "ok");
+  renderSource(m);
   pill("pill-model", m.model ? "model " + m.model : "classifier off", m.model ? "ok" : "warn");
   pill("pill-watchdog", "watchdog " + (sf.watchdog ?? "?"), sf.watchdog === "ok" || sf.watchdog === true ? "ok" : "bad");
   pill("pill-rtf", "RTF " + m.rtf.toFixed(2), m.rtf >= 0.95 ? "ok" : "warn");
@@ -154,7 +182,7 @@ async function main() {
     const r = $("heatmap").getBoundingClientRect();
     const sx = $("heatmap").width / r.width, sy = $("heatmap").height / r.height;
     const hit = ui.heat.hit((ev.clientX - r.left) * sx, (ev.clientY - r.top) * sy);
-    if (hit) act(() => post("/api/poke", { patch: hit.side, cell: hit.cell }), `poked ${hit.side} cell ${hit.cell}`);
+    if (hit && !ui.injectOff) act(() => post("/api/poke", { patch: hit.side, cell: hit.cell }), `poked ${hit.side} cell ${hit.cell}`);
   });
   $("modality").onchange = () => {
     ui.modality = $("modality").value;

@@ -49,6 +49,7 @@ def _sides(patch: live.InjectSides) -> tuple[PatchSide, ...]:
 def inject(req: InjectRequest, state: ConsoleState = Depends(get_state)) -> InjectQueued:
     """Queue an injection; the motion becomes the default label of the next recording."""
     check_class(req.motion)
+    state.check_can_inject()
     cmd = live.Inject(
         sides=_sides(req.patch),
         motion=req.motion,
@@ -71,6 +72,7 @@ def inject_stop(state: ConsoleState = Depends(get_state)) -> Queued:
 
 @router.post("/poke", summary="Press one cell briefly")
 def poke(req: PokeRequest, state: ConsoleState = Depends(get_state)) -> PokeQueued:
+    state.check_can_inject()
     state.loop.submit(live.Poke(side=req.patch, cell=req.cell))
     return PokeQueued(queued="poke", patch=req.patch, cell=req.cell)
 

@@ -1,0 +1,96 @@
+"""``session export`` and ``dataset import-bag`` end to end: exit codes, one-line errors,
+inputs byte-identical afterwards."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+from smi_console.cli import main
+from smi_console.data import Store
+from tests.data.workers import synthetic
+
+SIDECARS = ("-wal", "-shm")  # SQLite's: a WAL reader creates them
+
+
+def digest(path: Path) -> dict[str, str]:
+    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+    return {
+        str(p): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in files
+        if not p.name.endswith(SIDECARS)
+    }
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> Path:
+    with Store.create(tmp_path / "store") as s:
+        s.append_many([synthetic(seed) for seed in range(4)])
+    return tmp_path / "store"
+
+
+@pytest.mark.parametrize("fmt", ["rosbag2", "mcap"])
+def test_export_then_import_bag_round_trips_and_leaves_inputs_alone(store, tmp_path, capsys, fmt):
+    before = digest(store)
+    out = tmp_path / "bag"
+    assert (
+        main(["session", "export", str(store), "--format", fmt, "--out", str(out), "--no-progress"])
+        == 0
+    )
+    assert f"wrote 4 trajectories (1500 frames) to {out}" in capsys.readouterr().out
+    assert digest(store) == before
+    bag = digest(out)
+    argv = ["dataset", "import-bag", str(out), "--into", str(tmp_path / "copy"), "--no-progress"]
+    assert main(argv) == 0
+    assert "imported 4 trajectories" in capsys.readouterr().out and digest(out) == bag
+    assert main(argv) == 0
+    assert "imported 0 trajectories" in capsys.readouterr().out  # duplicates skipped
+    with Store.open(store) as a, Store.open(tmp_path / "copy") as b:
+        assert a.records() == b.records() and a.data_hash() == b.data_hash()
+
+
+def test_foxglove_export_takes_ids_and_a_limit(store, tmp_path, capsys):
+    argv = ["session", "export", str(store), "--format", "foxglove", "--no-progress",
+            "--out", str(tmp_path / "fx.mcap"), "--ids", "4,2,3", "--limit", "2"]  # fmt: skip
+    assert main(argv) == 0
+    assert "wrote 2 trajectories (750 frames)" in capsys.readouterr().out
+    assert (tmp_path / "fx.mcap").read_bytes()[:8] == b"\x89MCAP0\r\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["session", "export", "{store}", "--format", "mcap", "--out", "{store}"], "exists"),
+        (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--ids", "9"], "unknown trajectory id 9; valid: 1, 2, 3, 4"),
+        (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--ids", "1,x"], "comma-separated integers"),
+        (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--limit", "0"], "--limit must be a positive"),
+        (["session", "export", "{store}", "--format", "rosbag2", "--out", "{tmp}/no/b"], "does not exist"),
+        (["dataset", "import-bag", "{tmp}/junk.db3", "--into", "{tmp}/c"], "not a readable rosbag2 bag"),
+        (["dataset", "import-bag", "{tmp}/nope", "--into", "{tmp}/c"], "no bag at"),
+        (["dataset", "import-bag", "{bag}", "--into", "{tmp}/c", "--label-topic", "/x"], "unknown topic in"),
+    ],
+    ids=["out-exists", "unknown-id", "bad-ids", "bad-limit", "no-folder", "junk-bag", "no-bag", "no-topic"],
+)  # fmt: skip
+def test_bad_input_is_one_line_exit_2_and_changes_nothing(store, tmp_path, capsys, argv, words):
+    bag = tmp_path / "bag"
+    if "{bag}" in argv:
+        write = ["session", "export", str(store), "--format", "mcap", "--out", str(bag)]
+        assert main([*write, "--no-progress"]) == 0
+    (tmp_path / "junk.db3").write_bytes(b"not a database" * 100)
+    args = [a.format(store=store, tmp=tmp_path, bag=bag) for a in argv]
+    before = {p: digest(p) for p in (store, bag, tmp_path / "junk.db3") if p.exists()}
+    capsys.readouterr()
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert words in err, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert {p: digest(p) for p in before} == before
+    assert not (tmp_path / "c").exists() and not (tmp_path / "b").exists()
+
+
+def test_session_export_has_its_own_help_listing_the_formats(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["session", "export", "--help"])
+    assert exit_info.value.code == 0 and "{rosbag2,mcap,foxglove}" in capsys.readouterr().out
