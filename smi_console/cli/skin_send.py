@@ -46,8 +46,8 @@ def run(args: argparse.Namespace) -> int:
     from smi_console.sources.sender import (
         SendConfig,
         parse_target,
-        send,
         recorded_frames,
+        send,
         sim_frames,
     )
 

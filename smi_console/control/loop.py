@@ -126,7 +126,8 @@ class TeleopLoop:
         self.safety = SafetyMonitor(cfg.safety)
         self.actuators = RobotActuators(scene.model)
         self._intents: queue.SimpleQueue[Intent] = queue.SimpleQueue()
-        self._history: deque[np.ndarray] = deque(maxlen=cfg.history)
+        # (frame, which patch delivered) per tick with a good frame
+        self._history: deque[tuple[np.ndarray, tuple[bool, bool]]] = deque(maxlen=cfg.history)
         self._worker = Worker("smi-teleop", self.run_realtime)
         self.teleop = cfg.teleop
         self.last_error = ""
@@ -150,8 +151,15 @@ class TeleopLoop:
 
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames, ``(k, 2, 301)`` with ``k <= n``, oldest first."""
+        return self.history_with_validity(n)[0]
+
+    def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The last ``n`` frames and ``(k, 2)`` which patch delivered in each (a patch
+        that did not repeats its last values there)."""
         items = list(self._history)[-n:] if n > 0 else []
-        return np.stack(items) if items else np.zeros((0, 2, FRAME_WIDTH), np.float32)
+        if not items:
+            return np.zeros((0, 2, FRAME_WIDTH), np.float32), np.zeros((0, 2), bool)
+        return np.stack([f for f, _ in items]), np.array([v for _, v in items], bool)
 
     def run(self, duration_s: float, realtime: bool = False) -> Snapshot:
         """Tick for ``duration_s`` simulated seconds (as fast as possible unless ``realtime``)."""
@@ -282,7 +290,7 @@ class TeleopLoop:
             self.frame_ok = frames is not None
             if frames is not None:
                 self.frames = frames
-                self._history.append(frames)
+                self._history.append((frames, got.valid))
             if got is not None and frames is not None:
                 self.frame_valid = got.valid
                 self.frame_stamp, self.frame_seq = got.stamp, got.seq
@@ -301,7 +309,9 @@ class TeleopLoop:
                 probs = self.probs if self.probs is not None else np.stack([self._no_touch] * 2)
                 self.mapper.push(probs, np.linalg.norm(self.ft, axis=1))
             command_tick = self.seq % self.config.mapping.steps_per_command == 0
-            if command_tick or self.safety.overdue(t):  # a stalled source stops at once, not at 20 Hz
+            if command_tick or self.safety.overdue(
+                t
+            ):  # a stalled source stops at once, not at 20 Hz
                 self._command_tick(t)
         with timer.stage("ik"):
             if self.seq % self.config.ik_every == 0:

@@ -117,6 +117,10 @@ class TeleopLoopAdapter:
         """The last ``n`` skin frames."""
         return self.loop.history(n)
 
+    def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The last ``n`` skin frames and which patch delivered in each."""
+        return self.loop.history_with_validity(n)
+
     def snapshot(self) -> Snapshot:
         """The loop's latest snapshot (the one record a tick has, to the browser)."""
         return self.loop.snapshot()

@@ -106,6 +106,11 @@ class IdleLoop:
         """The last ``n`` frames."""
         return self._ring.last(n)
 
+    def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The last ``n`` frames; no patch delivered any (there are no patches)."""
+        frames = self._ring.last(n)
+        return frames, np.zeros((len(frames), 2), bool)
+
     def _apply(self, cmd: Command, t: float) -> None:
         if isinstance(cmd, EStop):
             self._estop = True

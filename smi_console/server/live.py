@@ -58,3 +58,6 @@ class LiveLoop(Protocol):
 
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames, ``(k, 2, 301)`` with ``k <= n``, oldest first."""
+
+    def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The same frames and ``(k, 2)`` which patch delivered in each."""

@@ -14,6 +14,7 @@ from smi_console.server.auth import resolve_token
 from smi_console.server.colors import HEAT_MODALITIES
 from smi_console.server.config import ServerConfig
 from smi_console.server.encode import snapshot_json
+from smi_console.server.health import LiveHealth
 from smi_console.server.live import Inject, LiveLoop
 
 
@@ -50,6 +51,7 @@ class ConsoleState:
     ) -> None:
         self.config = config
         self.loop = loop
+        self.health = LiveHealth(loop)
         self.dataset = dataset
         self.registry = registry
         self.jobs = jobs

@@ -165,7 +165,6 @@ class _Lane:
         self.latency_ms.append((now - entry.stamp_ns) / 1e6)
         return first, entry
 
-
     def _drain(self) -> None:
         """Once a second: frames that waited the whole second are surplus (a standing
         queue after a burst or a start) and only add latency; drop them, oldest first."""

@@ -6,13 +6,16 @@ import pytest
 
 from smi_console.cli import main
 
-SUBCOMMANDS = ("generate", "dataset", "train", "evaluate", "teleop", "serve", "experiment", "bench")
+SUBCOMMANDS = (
+    "generate", "dataset", "train", "evaluate", "teleop", "serve", "skin", "skin-send", "session",
+    "experiment", "bench",
+)  # fmt: skip
 
 
 def test_help_lists_every_subcommand(capsys):
     assert main([]) == 0
     out = capsys.readouterr().out
-    listed = set(re.findall(r"^ {4}(\w+)\s", out, flags=re.MULTILINE))
+    listed = set(re.findall(r"^ {4}([\w-]+)\s", out, flags=re.MULTILINE))
     for name in SUBCOMMANDS:
         assert name in listed, f"{name} missing from --help"
 

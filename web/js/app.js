@@ -3,6 +3,7 @@ import { api, decodeFrames, get, post, stream, url } from "./api.js";
 import { drawBars, Heatmap, History, setStops } from "./draw.js";
 import { initData, onStoreRev, playback } from "./data.js";
 import { el, fill } from "./dom.js";
+import { initHealth } from "./health.js";
 import { initTrain, onJob, onModelsRev } from "./train.js";
 
 const $ = (id) => document.getElementById(id);
@@ -196,7 +197,7 @@ async function main() {
   $("btn-reset").onclick = () => act(() => post("/api/reset"), "scene reset");
   $("btn-export").href = url("/api/export");
   tabs(); keys();
-  initData(); initTrain();
+  initData(); initTrain(); initHealth(layout);
   stream((m) => { ui.last = m; window.__smi_last = m; render(m); }, (ok) => pill("pill-conn", ok ? "connected" : "offline", ok ? "ok" : "bad"));
   document.body.dataset.ready = "1";
 }

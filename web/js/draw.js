@@ -92,6 +92,24 @@ export class Heatmap {
   }
 }
 
+// Each cell filled with its own colour: fills = { left: [css, ...43], right: [...] }.
+export function paintCells(heatmap, fills, title = "") {
+  const hm = heatmap, ctx = hm.ctx, r = hm.layout.cell_radius_m * hm.scale;
+  ctx.fillStyle = "#1a1f26"; ctx.fillRect(0, 0, hm.c.width, hm.c.height);
+  ctx.font = "12px sans-serif";
+  for (const side of ["left", "right"]) {
+    const [cx] = hm.centres[side];
+    ctx.fillStyle = "#8a94a3";
+    ctx.fillText(`${side} patch ${title}`, cx - 30, 14);
+    const f = fills && fills[side];
+    for (let i = 0; i < N_CELLS; i++) {
+      const [x, y] = hm.cellXY(side, i);
+      hexPath(ctx, x, y, r * 0.98);
+      ctx.fillStyle = f ? f[i] : "#2c333d"; ctx.fill();
+    }
+  }
+}
+
 export const CLASS_COLORS = Array.from({ length: 17 }, (_, i) => `hsl(${(i * 360) / 17},70%,60%)`);
 
 export function drawBars(canvas, probs, names) {

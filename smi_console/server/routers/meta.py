@@ -14,6 +14,7 @@ from smi_console.server.encode import COMMAND_NAMES
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import get_state
 from smi_console.server.routers.errors import ERROR_RESPONSES
+from smi_console.server.schemas.health import Health
 from smi_console.server.schemas.meta import Layout, Meta, ViewSettings
 from smi_console.server.schemas.status import Status
 from smi_console.server.state import ConsoleState
@@ -36,6 +37,13 @@ def operator_names() -> list[str]:
         if names:
             return [str(n) for n in (names.keys() if isinstance(names, dict) else names)]
     return list(OPERATORS_FALLBACK)
+
+
+@router.get("/health", summary="Skin health of the live source (per cell, and the stream)")
+def health(state: ConsoleState = Depends(get_state)) -> Health:
+    """Dead, stuck or saturated channels, noise, drift and accelerometer bias per cell over
+    the last 15 s of frames, and a network stream's counters (recomputed once a second)."""
+    return Health.model_validate(state.health.report())
 
 
 @router.get("/status", summary="Live state, versions and what is available")

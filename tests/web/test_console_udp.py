@@ -1,0 +1,127 @@
+"""In headless Chromium: the console on a UDP source fed by the emulated patch driver.
+
+The page shows where frames come from, disables the injection controls with the reason,
+records a labelled trajectory from the network stream, and shows the skin-health panel.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+from itertools import cycle, islice
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.web.test_console_e2e import ARGS, ARTIFACTS, CHROMIUM, HAVE_CHROMIUM, IN_CI, _until
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        not HAVE_CHROMIUM and not IN_CI,
+        reason="Debian chromium is not installed (apt-get install chromium chromium-driver)",
+    ),
+]
+
+# pixels of the health map that are not its background
+PAINTED_JS = """() => {
+  const c = document.getElementById("health-map"), ctx = c.getContext("2d");
+  const px = ctx.getImageData(0, 0, c.width, c.height).data;
+  let n = 0;
+  for (let i = 0; i < px.length; i += 4) if (px[i + 1] > 100 && px[i] < 60) n++;  // ok-green
+  return n;
+}"""
+
+
+def _free_udp_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.fixture
+def udp_console(tmp_path: Path):
+    from smi_console.server.bootstrap import ServeOptions, build_console
+    from smi_console.server.config import ServerConfig
+    from smi_console.sources.sender import sim_frames
+    from smi_console.sources.spec import parse_source
+
+    frames = list(islice(sim_frames(every_s=2.0, duration_s=1.5), 400))  # 4 s of the hands
+    port = _free_udp_port()
+    cfg = ServerConfig(
+        port=0, viser=False, data_dir=tmp_path / "data", models_dir=tmp_path / "models"
+    )
+    con = build_console(ServeOptions(config=cfg, source=parse_source(f"udp://127.0.0.1:{port}")))
+    con.start()
+    stop = threading.Event()
+
+    def drive() -> None:
+        from smi_console.sources.sender import send
+
+        send(cycle(frames), ("127.0.0.1", port), stop=stop)
+
+    th = threading.Thread(target=drive, daemon=True)
+    th.start()
+    yield con, port
+    stop.set()
+    th.join(5)
+    con.stop()
+
+
+def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -> None:
+    assert HAVE_CHROMIUM, f"CI is set but {CHROMIUM} is missing: .ci/run installs it"
+    if IN_CI:
+        from playwright import sync_api
+    else:
+        sync_api = pytest.importorskip("playwright.sync_api")
+    console, port = udp_console
+    state = console.state
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    errors: list[str] = []
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 1000})
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
+            page.goto(console.url)
+            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+            pill = page.locator("#pill-source")
+            _until(lambda: "Hz" in pill.inner_text(), 20, "the stream's rate in the header")
+            assert f"udp://127.0.0.1:{port}" in pill.inner_text()
+            # no simulated hand on a real skin: the controls say why
+            assert page.is_disabled("#btn-inject") and page.is_disabled("#btn-hold")
+            assert "skin's driver" in page.inner_text("#inject-off")
+            page.screenshot(path=str(ARTIFACTS / "udp-01-open.png"))
+
+            n0 = state.revs.store
+            page.click("button[data-tab='data']")
+            page.select_option("#rec-label", "pull")
+            page.select_option("#rec-patch", "both")
+            page.click("#btn-record")
+            _until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
+            assert "error" not in state.recording, state.recording
+            _until(lambda: state.revs.store > n0, 30, "the store revision")
+            recs = state.dataset.list()
+            assert len(recs) == 2 and {r["label"] for r in recs} == {"pull"}
+            x, _ = state.dataset.get(recs[0]["id"])
+            assert np.asarray(x).std() > 0  # real frames from the stream, not zeros
+
+            page.click("button[data-tab='live']")
+            _until(
+                lambda: (
+                    page.get_attribute("#health-panel", "data-verdict") in ("ok", "warn", "bad")
+                ),
+                30,
+                "the health panel's verdict",
+            )
+            assert page.evaluate(PAINTED_JS) > 1000  # cells drawn in their verdict's colour
+            assert "received" in page.inner_text("#health-stream")
+            page.screenshot(path=str(ARTIFACTS / "udp-02-health.png"))
+        finally:
+            browser.close()
+    assert not errors, errors
