@@ -29,6 +29,7 @@ from safetensors.torch import load_file, save_file
 
 from smi_console.classifier.model import ContactLSTM, ModelConfig
 from smi_console.errors import ModelError, SmiError
+from smi_console.skin.frame import FRAME_WIDTH
 
 FORMAT = "smi-console-classifier"
 FORMAT_VERSION = 1
@@ -64,7 +65,7 @@ class ModelInfo:
     modalities: tuple[str, ...]
     mean: np.ndarray
     std: np.ndarray
-    frame_width: int = 301
+    frame_width: int = FRAME_WIDTH
     data_hash: str | None = None
     metrics: dict[str, Any] = field(default_factory=dict)
     train: dict[str, Any] = field(default_factory=dict)
@@ -112,7 +113,7 @@ class ModelInfo:
                 modalities=tuple(doc["modalities"]),
                 mean=np.asarray(norm["mean"], dtype=np.float32),
                 std=np.asarray(norm["std"], dtype=np.float32),
-                frame_width=int(doc.get("frame_width", 301)),
+                frame_width=int(doc.get("frame_width", FRAME_WIDTH)),
                 data_hash=doc.get("data_hash"),
                 metrics=dict(doc.get("metrics") or {}),
                 train=dict(doc.get("train") or {}),

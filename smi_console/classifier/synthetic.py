@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from smi_console.skin.frame import FRAME_WIDTH
+
 
 @dataclass(frozen=True)
 class SyntheticData:
@@ -33,7 +35,7 @@ def synthetic_dataset(
     n: int,
     steps: int = 375,
     *,
-    width: int = 301,
+    width: int = FRAME_WIDTH,
     n_classes: int = 17,
     seed: int = 0,
     noise: float = 0.05,

@@ -30,6 +30,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     ex.add_argument("--ids", default=None, help="comma-separated trajectory ids (default: all)")
     ex.add_argument("--limit", type=int, default=None, help="at most the first N of them")
+    ex.add_argument(
+        "--model",
+        default=None,
+        help="foxglove: also play the trajectories through the live loop with this model "
+        "and write its class probabilities and commands per tick (about 6 ms a tick here)",
+    )
     ex.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -49,10 +55,22 @@ def run(args: argparse.Namespace) -> int:
             raise StoreError(f"nothing to export: {args.dir} has no trajectories")
         items = store.iter_trajectories(chosen)
         progress = not args.no_progress
+        if args.model is not None and args.format != "foxglove":
+            raise ConfigError("--model needs --format foxglove (bags carry the skin and labels)")
         if args.format == "foxglove":
             from smi_console.data.bag_foxglove import write_mcap_foxglove
 
-            s = write_mcap_foxglove(items, args.out, total=len(chosen), progress=progress)
+            extra: dict = {}
+            if args.model is not None:
+                from smi_console.control.session import replay_ticks
+                from smi_console.data.bag_layout import TICK_NS
+
+                trajs = list(items)
+                start = max(0, int(trajs[0].record.meta.created * 1e9) // TICK_NS * TICK_NS)
+                ticks, classes = replay_ticks(trajs, args.model, start_ns=start)
+                extra = {"loop": ticks, "classes": classes, "start_ns": start}
+                items = iter(trajs)
+            s = write_mcap_foxglove(items, args.out, total=len(chosen), progress=progress, **extra)
         else:
             from smi_console.data.bag_write import write_bag
 

@@ -25,7 +25,7 @@ from typing import Literal
 import numpy as np
 
 from smi_console.errors import ConfigError, InvalidFrameError
-from smi_console.skin.frame import validate_frames
+from smi_console.skin.frame import FRAME_SHAPE, validate_frames
 
 from .mapping import COMMAND_NAMES, N_COMMANDS
 
@@ -166,8 +166,8 @@ class SafetyMonitor:
             return None
         try:
             arr = np.asarray(frames)
-            if arr.shape != (2, 301):
-                raise InvalidFrameError(f"expected shape (2, 301), got {arr.shape}")
+            if arr.shape != FRAME_SHAPE:
+                raise InvalidFrameError(f"expected shape {FRAME_SHAPE}, got {arr.shape}")
             arr = validate_frames(arr, name="skin frame")
         except (InvalidFrameError, TypeError, ValueError) as exc:
             if self._good_run > 0:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from smi_console.skin.frame import FRAME_SHAPE
 from smi_console.sources.base import SourceStatus
 
 from .safety import SafetyState
@@ -130,7 +131,7 @@ def blank_snapshot(
     return Snapshot(
         seq=seq,
         t=t,
-        frames=frozen(np.zeros((2, 301), np.float32)),
+        frames=frozen(np.zeros(FRAME_SHAPE, np.float32)),
         frame_ok=False,
         frame_valid=(False, False),
         frame_stamp=None,

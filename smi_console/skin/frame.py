@@ -24,6 +24,7 @@ TRAJECTORY_STEPS = 375
 
 Side = Literal["left", "right"]
 SIDES: tuple[Side, Side] = ("left", "right")
+FRAME_SHAPE = (len(SIDES), FRAME_WIDTH)  # one skin frame: both patches, (2, 301)
 Modality = Literal["force", "proximity", "acceleration"]
 MODALITIES: tuple[Modality, ...] = ("force", "proximity", "acceleration")
 

@@ -21,13 +21,12 @@ from typing import Literal, Protocol, runtime_checkable
 import numpy as np
 
 from smi_console.errors import ShapeError
-from smi_console.skin.frame import FRAME_WIDTH, SIDES
+from smi_console.skin.frame import FRAME_SHAPE
 
 from .intents import SourceIntent
 
 SourceKind = Literal["sim", "replay", "udp", "bag"]
 SOURCE_KINDS: tuple[SourceKind, ...] = ("sim", "replay", "udp", "bag")
-FRAME_SHAPE = (len(SIDES), FRAME_WIDTH)  # one skin frame: (2, 301)
 BOTH_VALID = (True, True)
 
 

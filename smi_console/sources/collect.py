@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from smi_console.skin.frame import RATE_HZ
+from smi_console.skin.frame import FRAME_SHAPE, RATE_HZ
 
 from .base import StreamStats
 from .spec import SourceSpec, open_source
@@ -79,7 +79,7 @@ def collect(spec: SourceSpec, seconds: float, *, seed: int = 0) -> Collected:
         source.close()
     if not rows:
         empty = np.zeros(0)
-        return Collected(np.zeros((0, 2, 301), np.float32), np.zeros((0, 2), bool), empty,
+        return Collected(np.zeros((0, *FRAME_SHAPE), np.float32), np.zeros((0, 2), bool), empty,
                          empty, empty, ticks, stream)  # fmt: skip
     frames, valid, stamps, seq, arrival = zip(*rows, strict=True)
     return Collected(

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from smi_console.errors import ShapeError, SourceError
-from smi_console.skin.frame import RATE_HZ, SIDES
+from smi_console.skin.frame import FRAME_SHAPE, RATE_HZ, SIDES
 
-from .base import FRAME_SHAPE, SourceFrame, SourceStatus
+from .base import SourceFrame, SourceStatus
 from .intents import SourceIntent
 
 CANNOT_INJECT = "a recording is played back: the simulated hand cannot touch it"

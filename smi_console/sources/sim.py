@@ -28,7 +28,7 @@ from smi_console.sim.operators import OPERATOR_NAMES, MotionParams, get_operator
 from smi_console.sim.performance import FRAME_S, Performance, Schedule, to_world
 from smi_console.sim.scene import Scene, SceneConfig, build_spec
 from smi_console.sim.supports import settle_supports
-from smi_console.skin.frame import SIDES, Side
+from smi_console.skin.frame import FRAME_SHAPE, SIDES, Side
 from smi_console.skin.layout import patch_layout
 
 from .base import Injection, SourceFrame, SourceStatus
@@ -204,7 +204,7 @@ class SimSource:
     def read(self, t: float) -> SourceFrame:
         """Both patches' frame for the tick that just ended, with the true pad forces."""
         data = self.scene.data
-        out = np.zeros((2, 301), np.float32)
+        out = np.zeros(FRAME_SHAPE, np.float32)
         for k, side in enumerate(SIDES):
             if side in self.sides:
                 readout = self.scene.readout(side)

@@ -59,6 +59,39 @@ def test_foxglove_export_takes_ids_and_a_limit(store, tmp_path, capsys):
     assert (tmp_path / "fx.mcap").read_bytes()[:8] == b"\x89MCAP0\r\n"
 
 
+def test_a_foxglove_export_with_a_model_carries_the_live_loop_s_output(store, tmp_path, capsys):
+    """--model plays the trajectories through the live loop (the shipped model): every
+    tick of the timeline gets both patches' probabilities and commands."""
+    import json
+
+    from mcap.reader import make_reader
+
+    from smi_console.server.bootstrap import shipped_model_dir
+
+    out = tmp_path / "fx.mcap"
+    argv = ["session", "export", str(store), "--format", "foxglove", "--no-progress",
+            "--out", str(out), "--limit", "2", "--model", str(shipped_model_dir())]  # fmt: skip
+    assert main(argv) == 0
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        counts = {
+            c.topic: summary.statistics.channel_message_counts[c.id]
+            for c in summary.channels.values()
+        }
+        probs = [
+            json.loads(m.data) for _, _, m in reader.iter_messages(["/smi/probabilities/left"])
+        ]
+    assert counts["/smi/probabilities/left"] == counts["/smi/command/right"] == 750
+    skin = counts["/smi/skin/left"] + counts["/smi/skin/right"]
+    assert skin == 750  # each trajectory on its own patch, one after the other
+    p = probs[-1]
+    total = sum(v for k, v in p.items() if k not in ("timestamp", "top"))
+    assert abs(total - 1.0) < 1e-3  # a distribution over the classes, keyed by name
+    assert main(argv[:-2] + ["--format", "mcap", "--out", str(tmp_path / "b"), "--model", "x"]) == 2
+    assert "--model needs --format foxglove" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [
