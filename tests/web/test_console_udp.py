@@ -1,4 +1,4 @@
-"""In headless Chromium: the console on a UDP source fed by the emulated patch driver.
+"""In headless Chromium: the console on a UDP source fed by ``smi-console skin-send``.
 
 The page shows where frames come from, disables the injection controls with the reason,
 records a labelled trajectory from the network stream, and shows the skin-health panel.
@@ -7,8 +7,9 @@ records a labelled trajectory from the network stream, and shows the skin-health
 from __future__ import annotations
 
 import socket
-import threading
-from itertools import cycle, islice
+import subprocess
+import sys
+from itertools import islice
 from pathlib import Path
 
 import numpy as np
@@ -50,25 +51,22 @@ def udp_console(tmp_path: Path):
     from smi_console.sources.sender import sim_frames
     from smi_console.sources.spec import parse_source
 
-    frames = list(islice(sim_frames(every_s=2.0, duration_s=1.5), 400))  # 4 s of the hands
+    frames = np.stack(list(islice(sim_frames(every_s=2.0, duration_s=1.5), 400)))  # 4 s
+    np.save(tmp_path / "hands.npy", frames)
     port = _free_udp_port()
     cfg = ServerConfig(
         port=0, viser=False, data_dir=tmp_path / "data", models_dir=tmp_path / "models"
     )
     con = build_console(ServeOptions(config=cfg, source=parse_source(f"udp://127.0.0.1:{port}")))
     con.start()
-    stop = threading.Event()
-
-    def drive() -> None:
-        from smi_console.sources.sender import send
-
-        send(cycle(frames), ("127.0.0.1", port), stop=stop)
-
-    th = threading.Thread(target=drive, daemon=True)
-    th.start()
+    driver = subprocess.Popen(  # the emulated patch driver, a process of its own
+        [sys.executable, "-m", "smi_console.cli", "skin-send", "--to", f"udp://127.0.0.1:{port}",
+         "--from", f"replay:{tmp_path / 'hands.npy'}"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
     yield con, port
-    stop.set()
-    th.join(5)
+    driver.kill()
+    driver.wait()
     con.stop()
 
 
