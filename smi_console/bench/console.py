@@ -59,6 +59,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--inject-every", type=float, default=3.0, help="soak: seconds between injected motions"
     )
     p.add_argument(
+        "--loop",
+        choices=("process", "thread"),
+        default="process",
+        help="where the console's live loop runs (process: the console's default; thread: "
+        "in the server's process, as before)",
+    )
+    p.add_argument(
         "--gil-switch-ms",
         type=float,
         default=None,
@@ -125,16 +132,26 @@ class _BrowserClients:
         self._pw.stop()
 
 
-def _control_loop(console: Any) -> Any:
-    """The control loop behind the server's adapter (the idle loop has none)."""
-    return getattr(console.state.loop, "loop", console.state.loop)
+def loop_stats(loop: Any) -> tuple[float, dict[str, float], float | None]:
+    """The live loop's dropped lag (s), its stage medians (ms) and, in a process of its
+    own, that process's CPU seconds; whether it runs on a thread or in a child."""
+    from smi_console.server.loop_process import ProcessLoop
+    from smi_console.server.procinfo import process_cpu_s
+
+    if isinstance(loop, ProcessLoop):
+        stages = {k: round(v["p50_ms"], 3) for k, v in loop.stages.items()}
+        return loop.lost_s, stages, process_cpu_s(loop.pid) if loop.pid else None
+    inner = getattr(loop, "loop", None)  # the control loop behind the adapter
+    if inner is None:
+        return 0.0, {}, None
+    stages = {k: round(v["p50_ms"], 3) for k, v in inner.timer.summary().items()}
+    return inner.lost_s, stages, None
 
 
 def _measure(console: Any, seconds: float) -> dict[str, float]:
     loop = console.state.loop
     view = console.scene_view
-    inner = _control_loop(console)
-    lost0 = getattr(inner, "lost_s", 0.0)
+    lost0, _, child0 = loop_stats(loop)
     s0, w0, c0 = loop.snapshot().t, time.perf_counter(), thread_cpu()
     h0, p0 = view.cpu_s["heat"], view.cpu_s["pose"]
     n0 = dict(view.updates)
@@ -142,7 +159,10 @@ def _measure(console: Any, seconds: float) -> dict[str, float]:
     s1, w1, c1 = loop.snapshot().t, time.perf_counter(), thread_cpu()
     wall = w1 - w0
     out = {"loop real-time factor": (s1 - s0) / wall}
-    out["loop lag dropped (s)"] = getattr(inner, "lost_s", 0.0) - lost0
+    lost1, _, child1 = loop_stats(loop)
+    out["loop lag dropped (s)"] = lost1 - lost0
+    if child0 is not None and child1 is not None:
+        out["live loop process CPU % of a core"] = 100.0 * (child1 - child0) / wall
     for name, ids in thread_groups().items():
         cpu = sum(c1.get(i, 0.0) - c0.get(i, 0.0) for i in ids)
         out[f"{name} CPU % of a core"] = 100.0 * cpu / wall
@@ -217,13 +237,15 @@ def _verdicts(result: dict[str, Any]) -> dict[str, str]:
 
 
 @contextmanager
-def _console(prefix: str) -> Iterator[tuple[Any, Path]]:
+def _console(prefix: str, loop: str = "process") -> Iterator[tuple[Any, Path]]:
     """A started console with the simulated robot on free ports and a scratch store."""
     from smi_console.server.bootstrap import ServeOptions, build_console
     from smi_console.server.config import ServerConfig
 
     tmp = Path(tempfile.mkdtemp(prefix=prefix))
-    cfg = ServerConfig(port=0, viser_port=0, data_dir=tmp / "data", models_dir=tmp / "models")
+    cfg = ServerConfig(
+        port=0, viser_port=0, data_dir=tmp / "data", models_dir=tmp / "models", loop=loop
+    )
     console = build_console(ServeOptions(config=cfg))
     console.start()
     try:
@@ -244,7 +266,7 @@ def _soak(args: argparse.Namespace) -> dict:
     if args.gil_switch_ms is not None:  # process-wide: the console runs in this process
         sys.setswitchinterval(args.gil_switch_ms / 1000.0)
     try:
-        with _console("smi-bench-soak-") as (console, tmp):
+        with _console("smi-bench-soak-", args.loop) as (console, tmp):
             result = soak(
                 console,
                 minutes=0.1 if args.quick else float(args.minutes),
@@ -273,10 +295,12 @@ def run(args: argparse.Namespace) -> dict:
         "seconds per phase": seconds,
         "held injection": f"{HELD_MOTION} on both patches",
     }
-    with _console("smi-bench-console-") as (console, tmp):
+    with _console("smi-bench-console-", args.loop) as (console, tmp):
         _hold_injection(console)
         time.sleep(1.0)
-        result["loop thread niceness"] = getattr(_control_loop(console), "priority", None)
+        inner = getattr(console.state.loop, "loop", None)  # on a thread: the control loop
+        result["loop thread niceness"] = getattr(inner, "priority", None)
+        result["loop runs in"] = args.loop
         result["no clients"] = _measure(console, seconds)
         for n in (1, 3):
             clients = (_BrowserClients if kind == "browser" else _WsClients)(console, n)

@@ -204,12 +204,12 @@ def _run_soak(
     console: Any, seconds: float, inject_every_s: float, retrains: _Retrains | None, seed: int
 ) -> dict[str, Any]:
     """Inject, poll the retrain and sample the loop's time for ``seconds``."""
+    from smi_console.bench.console import loop_stats
     from smi_console.bench.threads import thread_cpu, thread_groups
 
     rng = np.random.default_rng(seed)
     cpu0 = thread_cpu()
-    inner = getattr(console.state.loop, "loop", None)  # the control loop (its stage timer)
-    lost0 = float(getattr(inner, "lost_s", 0.0))
+    lost0, _, child0 = loop_stats(console.state.loop)
     s_start, w_start = _loop_time(console), time.perf_counter()
     minute_rtf: list[float] = []
     m_s, m_w = s_start, w_start
@@ -241,9 +241,9 @@ def _run_soak(
     threads["server process CPU % of a core"] = (
         100.0 * (sum(cpu1.values()) - sum(cpu0.values())) / wall
     )
-    stages = {}
-    if inner is not None:
-        stages = {k: round(v["p50_ms"], 3) for k, v in inner.timer.summary().items()}
+    lost1, stages, child1 = loop_stats(console.state.loop)
+    if child0 is not None and child1 is not None:
+        threads["live loop process CPU % of a core"] = 100.0 * (child1 - child0) / wall
     return {
         "wall": wall,
         "rtf": rtf,
@@ -251,7 +251,7 @@ def _run_soak(
         "n": n_injected,
         "threads": threads,
         "stages": stages,
-        "lost": float(getattr(inner, "lost_s", 0.0)) - lost0,
+        "lost": lost1 - lost0,
     }
 
 

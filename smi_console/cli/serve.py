@@ -51,6 +51,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         default="idle",
         help="idle: retraining only uses CPU the live loop leaves; nice: niceness +10 only",
     )
+    p.add_argument(
+        "--loop",
+        choices=("process", "thread"),
+        default="process",
+        help="run the live loop in a process of its own (default: it keeps real time beside "
+        "browser clients and a retrain) or on a thread of the server",
+    )
     p.add_argument("--no-viser", action="store_true", help="do not start the 3D view")
     p.add_argument("--no-sim", action="store_true", help="no physics: an idle loop (API work)")
     return p
@@ -71,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         viser=not args.no_viser,
         train_priority=args.train_priority,
         view_fps=args.view_fps,
+        loop=args.loop,
     )
     source = parse_source(args.source)
     console = build_console(

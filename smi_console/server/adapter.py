@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import logging
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -36,6 +37,7 @@ class TeleopLoopAdapter:
 
     def __init__(self, loop: TeleopLoop) -> None:
         self.loop = loop
+        self.on_tick: Callable[[], None] | None = None  # called after every tick (publish)
         self._worker = Worker("smi-teleop", self._run)
         self._error: str | None = None
         self._reset_note: str | None = None  # the last reset, said beside later errors
@@ -107,7 +109,12 @@ class TeleopLoopAdapter:
                 )
                 log.error("%s: %s", self._reset_note, msg)
 
-        self.loop.run_realtime(stop, tick)
+        def tick_and_tell() -> None:
+            tick()
+            if self.on_tick is not None:
+                self.on_tick()
+
+        self.loop.run_realtime(stop, tick_and_tell)
 
     def submit(self, command: Command) -> None:
         """Queue the matching control intent."""

@@ -86,6 +86,22 @@ def prepare_registry(models_dir: Path, model: str | None) -> ModelRegistry:
     return reg
 
 
+def _live_loop(opts: ServeOptions, model_dir: Path | None):
+    """The live loop, in a process of its own or on a thread (``ServerConfig.loop``)."""
+    if opts.config.loop == "process":
+        from smi_console.server.loop_process import LoopSpec, ProcessLoop
+
+        spec = LoopSpec(
+            model_dir=None if model_dir is None else str(model_dir),
+            source=opts.source,
+            support=opts.support,
+        )
+        return ProcessLoop(spec)
+    from smi_console.server.adapter import build_live_loop
+
+    return build_live_loop(model_dir, source=opts.source, support=opts.support)
+
+
 def build_console(opts: ServeOptions) -> Console:
     """Everything ``smi-console serve`` runs, built but not started."""
     cfg = opts.config
@@ -98,18 +114,15 @@ def build_console(opts: ServeOptions) -> Console:
     model_dir = active.path if active is not None else None
     loop = None
     if opts.simulate:
-        from smi_console.server.adapter import build_live_loop
-
-        where = {"source": opts.source, "support": opts.support}
         try:
-            loop = build_live_loop(model_dir, **where)
+            loop = _live_loop(opts, model_dir)
         except SourceError:
             raise
         except Exception as exc:
             if model_dir is None:
                 raise
             banners.append(f"Classifier disabled: model {active.version} did not load ({exc}).")
-            loop = build_live_loop(None, **where)
+            loop = _live_loop(opts, None)
     if loop is None:
         loop = IdleLoop(reason="simulation disabled")
         banners.append("Simulation disabled (--no-sim): frames are empty.")

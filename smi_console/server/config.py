@@ -37,6 +37,9 @@ class ServerConfig:
             preempted while the loop waits for the GIL.
         train_priority: ``idle`` (SCHED_IDLE: the live loop always first, training may
             starve on a busy machine) or ``nice`` (niceness +10 only).
+        loop: where the live loop runs: ``process`` (a child process of its own, so the
+            server's threads do not share its interpreter lock; server/loop_process.py)
+            or ``thread`` (a thread of the server's process).
     """
 
     host: str = "127.0.0.1"
@@ -53,6 +56,7 @@ class ServerConfig:
     train_priority: Literal["idle", "nice"] = "idle"
     view_fps: int = 30
     priority: int = -5
+    loop: Literal["process", "thread"] = "process"
 
     def __post_init__(self) -> None:
         for name in ("stream_hz", "pose_hz", "heatmap_hz"):
@@ -65,5 +69,7 @@ class ServerConfig:
             raise ConfigError(f"priority (niceness) must lie in [-20, 19], got {self.priority}")
         if not 0 <= self.view_fps <= 240:
             raise ConfigError(f"view_fps must lie in [0, 240] (0: uncapped), got {self.view_fps}")
+        if self.loop not in ("process", "thread"):
+            raise ConfigError(f"loop must be 'process' or 'thread', got {self.loop!r}")
         if self.max_upload_bytes < 1024:
             raise ConfigError(f"max_upload_bytes must be >= 1024, got {self.max_upload_bytes}")

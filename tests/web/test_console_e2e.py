@@ -205,7 +205,7 @@ class Flow:
         for attempt in range(3):
             time.sleep(0.5 + 1.5 * attempt)  # for the page to draw with the aimed camera
             self.shot("01b-aim-3d")
-            t_click = loop.view().seq
+            t_click = loop.snapshot().seq
             at = _click_at(view, cam, pos)
             try:
                 _until(lambda: clicks, 8, "viser to get the click on the right heatmap")
@@ -236,7 +236,7 @@ class Flow:
         loop = self.state.loop
 
         def pressed() -> list[np.ndarray]:
-            since = loop.view().seq - t_click + 20
+            since = loop.snapshot().seq - t_click + 20
             f = np.asarray(loop.history(min(since, 1400)))[:, 1].reshape(-1, 43, 7)
             load = f[:, :, :3].sum(2).max(0)
             return [load] if load.max() > 0.1 else []
@@ -244,10 +244,10 @@ class Flow:
         try:
             return _until(pressed, 15, "the hand to press the right patch")[0]
         except AssertionError as e:
-            v = loop.view()
+            v = loop.snapshot()
             raise AssertionError(
                 f"{e}: viser got {clicks}; the loop is at tick {v.seq} (clicked at "
-                f"{t_click}), injecting {v.injecting}, safety {v.safety}"
+                f"{t_click}), injecting {v.source.injecting}, safety {v.safety}"
             ) from e
 
     def record_dataset(self) -> None:
