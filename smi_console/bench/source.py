@@ -74,6 +74,7 @@ def _sender(frames: str, port: int, seconds: float, loss: float, jitter: float) 
 def _one(model_dir, frames: str, seconds: float, loss: float, jitter: float) -> dict[str, Any]:
     from smi_console.classifier.stream import StreamingClassifier
     from smi_console.control.loop import TeleopLoop
+    from smi_console.errors import SourceError
     from smi_console.sources.network import UdpSource
     from smi_console.sources.sim import build_robot_scene
 
@@ -83,9 +84,11 @@ def _one(model_dir, frames: str, seconds: float, loss: float, jitter: float) -> 
     proc = _sender(frames, source.port, seconds, loss, jitter)
     try:
         t0 = time.monotonic()
-        while source.stats().received < 50:  # the driver's physics is up
+        while source.stats().received < 50:  # the driver is up
             if time.monotonic() - t0 > 60 or proc.poll() is not None:
-                raise RuntimeError("skin-send did not start streaming")
+                proc.kill()
+                why = proc.communicate()[1].decode(errors="replace").strip()[-300:]
+                raise SourceError(f"skin-send did not start streaming: {why or 'no output'}")
             time.sleep(0.05)
         loop.start()
         time.sleep(1.0)  # settle

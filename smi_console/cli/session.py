@@ -41,8 +41,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from smi_console.data.store import Store
 
+    if Path(args.out).resolve().is_relative_to(Path(args.dir).resolve()):
+        raise ConfigError(f"--out {args.out} lies inside the store {args.dir}: write it elsewhere")
     ids = _parse_ids(args.ids)
     if args.limit is not None and args.limit < 1:
         raise ConfigError(f"--limit must be a positive number of trajectories, got {args.limit}")

@@ -308,10 +308,7 @@ class TeleopLoop:
                 self.ft = np.stack([pseudo_force_vector(frames[k], s) for k, s in enumerate(SIDES)])
                 probs = self.probs if self.probs is not None else np.stack([self._no_touch] * 2)
                 self.mapper.push(probs, np.linalg.norm(self.ft, axis=1))
-            command_tick = self.seq % self.config.mapping.steps_per_command == 0
-            if command_tick or self.safety.overdue(
-                t
-            ):  # a stalled source stops at once, not at 20 Hz
+            if self.seq % self.config.mapping.steps_per_command == 0 or self._must_stop(t):
                 self._command_tick(t)
         with timer.stage("ik"):
             if self.seq % self.config.ik_every == 0:
@@ -320,6 +317,17 @@ class TeleopLoop:
         with timer.stage("publish"):
             self._snapshot = self._publish()
         return self._snapshot
+
+    def _must_stop(self, t: float) -> bool:
+        """Whether commands still move that must stop now, not at the next 20 Hz command
+        tick: a stalled source (the watchdog), a latched e-stop, a patch gone silent."""
+        if self.safety.overdue(t):
+            return True
+        moving = np.any(self.commands != 0, axis=1)
+        if not moving.any():
+            return False
+        stale = t - self._side_seen > self.config.safety.watchdog_timeout_s + 1e-9
+        return self.safety.estopped or bool(np.any(moving & stale))
 
     def _command_tick(self, t: float) -> None:
         self.commands_raw = self.mapper.command()

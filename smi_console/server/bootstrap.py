@@ -14,6 +14,7 @@ from smi_console.server.console import Console
 from smi_console.server.dataset import Dataset
 from smi_console.server.idle import IdleLoop
 from smi_console.server.jobs import TrainingJobs
+from smi_console.server.loop_process import LoopStartError
 from smi_console.server.registry import ModelRegistry, normalize_metrics
 from smi_console.server.state import ConsoleState
 from smi_console.sources.spec import SourceSpec
@@ -116,7 +117,7 @@ def build_console(opts: ServeOptions) -> Console:
     if opts.simulate:
         try:
             loop = _live_loop(opts, model_dir)
-        except SourceError:
+        except (SourceError, LoopStartError):
             raise
         except Exception as exc:
             if model_dir is None:

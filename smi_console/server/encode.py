@@ -84,6 +84,7 @@ def source_json(status: SourceStatus | None) -> dict[str, Any] | None:
         "note": status.note,
         "position": None if status.position is None else list(status.position),
         "looping": status.looping,
+        "ended": status.ended,
     }
     s = status.stream
     if s is not None:

@@ -22,7 +22,9 @@ import logging
 import multiprocessing as mp
 import os
 import queue
+import signal
 import threading
+import time
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -72,6 +74,7 @@ class _Stop:
 
 def _child(spec: LoopSpec, intents: mp.Queue, out: mp.Queue, server_pid: int) -> None:
     """The child process: build the loop, tell the server, tick until told to stop."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the server's; it stops us
     from smi_console.server.adapter import build_live_loop
 
     try:
@@ -104,7 +107,10 @@ def _child(spec: LoopSpec, intents: mp.Queue, out: mp.Queue, server_pid: int) ->
             elif isinstance(msg, _Stop):
                 break
             elif isinstance(msg, SwapModel) and msg.classifier is None and msg.model_dir:
-                adapter.submit(_loaded(msg))
+                # loaded beside the loop, so that intents behind it (an e-stop) are not held
+                threading.Thread(
+                    target=lambda m=msg: adapter.submit(_loaded(m)), name="smi-model-load"
+                ).start()
             else:
                 adapter.submit(msg)
     finally:
@@ -122,6 +128,10 @@ def _loaded(msg: SwapModel) -> SwapModel:
     except Exception:
         return msg
     return SwapModel(classifier=clf, name=msg.name or Path(msg.model_dir).name)
+
+
+class LoopStartError(SmiError):
+    """The live loop's process did not start (it died, or took too long)."""
 
 
 def _raise(kind: str, text: str) -> None:
@@ -156,13 +166,7 @@ class ProcessLoop:
             daemon=True,
         )
         self._proc.start()
-        try:
-            msg = self._out.get(timeout=start_timeout_s)
-        except queue.Empty:
-            self._proc.kill()
-            raise SmiError(
-                f"the live loop's process did not start within {start_timeout_s:.0f} s"
-            ) from None
+        msg = self._first_message(start_timeout_s)
         if msg[0] == "failed":
             self._proc.join(STOP_TIMEOUT_S)
             _raise(msg[1], msg[2])
@@ -176,6 +180,26 @@ class ProcessLoop:
         self.stages: dict[str, dict[str, float]] = {}
         self._receiver = Worker("smi-loop-receiver", self._receive)
         self._receiver.start()
+
+    def _first_message(self, timeout_s: float) -> tuple:
+        """The child's ready (or failed) message; a child that dies first is said at once."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                return self._out.get(timeout=0.5)
+            except queue.Empty:
+                pass
+            if not self._proc.is_alive():
+                raise LoopStartError(
+                    f"the live loop's process ended while starting (exit code "
+                    f"{self._proc.exitcode}); see the log above"
+                )
+            if time.monotonic() > deadline:
+                self._proc.kill()
+                self._proc.join(STOP_TIMEOUT_S)
+                raise LoopStartError(
+                    f"the live loop's process did not start within {timeout_s:.0f} s"
+                )
 
     @property
     def pid(self) -> int | None:
@@ -200,6 +224,10 @@ class ProcessLoop:
                     log.error(self._ended)
                 continue
             except (EOFError, OSError):
+                return
+            except Exception as exc:  # a message that does not unpickle: say it, stop reading
+                self._ended = f"the live loop's messages cannot be read ({exc}); restart serve"
+                log.exception("the live loop's receiver failed")
                 return
             if msg[0] != "tick":
                 continue

@@ -2,14 +2,17 @@
 
 The bag's skin topics (layout: :mod:`smi_console.data.bag_layout`, docs/ros.md) are read
 as a stream (:meth:`~smi_console.data.bag_read.BagReader.ticks`, one frame in memory at
-a time), on a 100 Hz grid from the bag's first stamp: each tick takes every patch frame
-stamped within its 10 ms. A patch without a frame in a tick repeats its last values,
+a time), on a 100 Hz grid anchored half a tick before the first frame's own stamp (a
+driver's clock offset does not matter): each tick plays at most one frame per patch, the
+next one if it is stamped before the tick's end plus half a tick (jitter does not split
+or merge ticks). A patch without a frame in a tick repeats its last values,
 marked invalid (a bag exported from a store has one patch silent while the other plays a
 trajectory, and the loop stops that side). At its end the bag starts again or goes silent.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -50,31 +53,41 @@ class BagSource:
     def _rewind(self) -> None:
         self._it: Iterator[SkinTick] = self._bag.ticks()
         self._ahead: SkinTick | None = next(self._it, None)
+        self._lanes: tuple[deque[SkinTick], deque[SkinTick]] = (deque(), deque())
+        if self._ahead is not None:  # the grid on the frames' own stamps, half a tick early
+            self._start = self._ahead.stamp_ns - TICK_NS // 2
         self._last = np.zeros((len(SIDES), FRAME_WIDTH), np.float32)
         self.index = 0
+
+    @property
+    def _done(self) -> bool:
+        return self._ahead is None and not any(self._lanes)
 
     def begin(self, t: float) -> None:
         """Nothing to drive."""
 
     def read(self, t: float) -> SourceFrame | None:
-        """The patch frames stamped within the next 10 ms of the bag."""
-        if self._ahead is None:
+        """At most one frame per patch: the next one, if stamped before this tick's end
+        (with half a tick of grace for jitter)."""
+        if self._done:
             if not self.loop:
                 return None
             self._rewind()
-            if self._ahead is None:
+            if self._done:
                 return None
         end = self._start + (self.index + 1) * TICK_NS
         self.index += 1
+        while self._ahead is not None and self._ahead.stamp_ns < end + TICK_NS:  # look ahead
+            self._lanes[SIDES.index(self._ahead.side)].append(self._ahead)
+            self._ahead = next(self._it, None)
         valid = [False, False]
         stamp, seq = None, None
-        while self._ahead is not None and self._ahead.stamp_ns < end:
-            tick = self._ahead
-            k = SIDES.index(tick.side)
-            self._last[k] = tick.values
-            valid[k] = tick.valid
-            stamp, seq = tick.stamp_ns / 1e9, tick.seq
-            self._ahead = next(self._it, None)
+        for k, lane in enumerate(self._lanes):
+            if lane and lane[0].stamp_ns < end + TICK_NS // 2:
+                tick = lane.popleft()
+                self._last[k] = tick.values
+                valid[k] = tick.valid
+                stamp, seq = tick.stamp_ns / 1e9, tick.seq
         if not any(valid):
             return None
         return SourceFrame(self._last.copy(), (valid[0], valid[1]), stamp=stamp, seq=seq)
@@ -91,6 +104,7 @@ class BagSource:
             note=CANNOT_INJECT,
             position=(min(self.index, self.ticks_total), self.ticks_total),
             looping=self.loop,
+            ended=not self.loop and self._done,
         )
 
     def reset(self) -> None:

@@ -123,6 +123,7 @@ class SourceStatus:
         injecting: side → what the hand does there (empty when idle or not a simulation).
         position: ``(frame, of)`` for a recording played back.
         looping: a recording starts again at its end.
+        ended: a recording reached its end and is silent (it does not loop).
         stream: the stream's counters (network sources).
     """
 
@@ -133,6 +134,7 @@ class SourceStatus:
     injecting: dict[str, Injection] | None = None
     position: tuple[int, int] | None = None
     looping: bool = False
+    ended: bool = False
     stream: StreamStats | None = None
 
 

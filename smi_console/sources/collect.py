@@ -67,8 +67,8 @@ def collect(spec: SourceSpec, seconds: float, *, seed: int = 0) -> Collected:
             got = source.read(t)
             ticks += 1
             if got is None:
-                if spec.kind in ("replay", "bag"):
-                    break  # the recording ended
+                if source.status().ended:
+                    break  # the recording ended (an empty tick of a bag goes on)
                 continue
             arrival = time.time() if spec.kind == "udp" else np.nan
             stamp = np.nan if got.stamp is None else got.stamp

@@ -49,6 +49,8 @@ class UdpConfig:
         max_depth: frames buffered per patch beyond which the oldest are dropped.
         resync_s: a patch silent this long starts its sequence afresh when it resumes.
         max_jump: a sequence jump larger than this (either way) is a sender restart.
+        restart_back: so is a jump back by more than this (a driver restarted from 0
+            within ``resync_s``; a datagram this late is no reordering).
         drain_every: every this many ticks, frames that waited the whole time (a standing
             queue) are dropped but one, so the latency returns to one frame plus jitter.
         recv_buffer: the socket's receive buffer (bytes).
@@ -58,14 +60,15 @@ class UdpConfig:
     max_depth: int = 8
     resync_s: float = 0.5
     max_jump: int = 10_000
+    restart_back: int = 100
     drain_every: int = 100
     recv_buffer: int = 1 << 20
 
     def __post_init__(self) -> None:
         if self.playout_delay_s < 0 or self.resync_s <= 0:
             raise ConfigError("playout_delay_s must be >= 0 and resync_s > 0")
-        if self.max_depth < 1 or self.max_jump < 1:
-            raise ConfigError("max_depth and max_jump must be >= 1")
+        if self.max_depth < 1 or self.max_jump < 1 or self.restart_back < self.max_depth:
+            raise ConfigError("max_depth and max_jump must be >= 1, restart_back >= max_depth")
 
 
 def parse_udp(address: str) -> tuple[str, int]:
@@ -84,8 +87,8 @@ def _ahead(a: int, b: int) -> int:
 
 @dataclass
 class _Pending:
-    stamp_ns: int
-    arrival_ns: int
+    stamp_ns: int  # the driver's timestamp
+    arrival_ns: int  # monotonic clock (waits, silence, rate)
     valid: bool
     values: np.ndarray
 
@@ -119,7 +122,8 @@ class _Lane:
     def arrive(self, pf: PatchFrame, now: int) -> None:
         c = self.counts
         silent = self.last_arrival is not None and now - self.last_arrival > self.cfg.resync_s * 1e9
-        jump = self.next is not None and abs(_ahead(pf.seq, self.next)) > self.cfg.max_jump
+        d = None if self.next is None else _ahead(pf.seq, self.next)
+        jump = d is not None and (abs(d) > self.cfg.max_jump or d < -self.cfg.restart_back)
         if silent or jump:
             self._restart()
         self.last_arrival = now
@@ -141,15 +145,25 @@ class _Lane:
             self.newest = pf.seq
         self.pending[pf.seq] = _Pending(pf.stamp_ns, now, pf.valid, pf.values)
 
-    def take(self, now: int) -> tuple[int, _Pending] | None:
-        """The frame to play this tick, or ``None`` (nothing, or waiting for a gap)."""
+    def take(self, now: int, wall_ns: int) -> tuple[int, _Pending] | None:
+        """The frame to play this tick, or ``None`` (nothing, or waiting for a gap).
+
+        ``now`` is the monotonic clock (the waits), ``wall_ns`` the wall clock the driver's
+        timestamps are compared with (the latency).
+        """
         if not self.pending or self.next is None:
             return None
         nxt = self.next
         order = sorted(self.pending, key=lambda s: _ahead(s, nxt))
-        while len(order) > self.cfg.max_depth:  # a burst: drop the oldest
-            self.pending.pop(order.pop(0))
-            self.counts["dropped"] += 1
+        if len(order) > self.cfg.max_depth:  # a burst: drop the oldest, play on from the rest
+            cut = len(order) - self.cfg.max_depth
+            for seq in order[:cut]:
+                del self.pending[seq]
+                self.played.append(seq)
+            self.counts["dropped"] += cut
+            order = order[cut:]
+            self.counts["lost"] += _ahead(order[0], nxt) - cut  # gaps among the dropped
+            self.next = nxt = order[0]
         first = order[0]
         gap = _ahead(first, nxt)
         if gap > 0:
@@ -160,9 +174,9 @@ class _Lane:
         entry = self.pending.pop(first)
         self.next = (first + 1) & 0xFFFFFFFF
         self.played.append(first)
-        self._drain()
         self.last_values = entry.values
-        self.latency_ms.append((now - entry.stamp_ns) / 1e6)
+        self.latency_ms.append((wall_ns - entry.stamp_ns) / 1e6)
+        self._drain()
         return first, entry
 
     def _drain(self) -> None:
@@ -191,8 +205,9 @@ class UdpSource:
         host: address to bind (``127.0.0.1`` for loopback, ``0.0.0.0`` for any interface).
         port: UDP port (0: a free one; read :attr:`port`).
         config: buffering and resynchronisation.
-        clock_ns: the clock arrivals are stamped with (``time.time_ns``: the driver's
-            timestamps are compared with it for the latency).
+
+    Waits, silences and rates use the monotonic clock (a wall-clock step must not stall
+    or restart a lane); the latency compares the driver's timestamps with the wall clock.
     """
 
     def __init__(
@@ -200,10 +215,9 @@ class UdpSource:
         host: str = "127.0.0.1",
         port: int = 9870,
         config: UdpConfig | None = None,
-        clock_ns=time.time_ns,
     ) -> None:
         self.config = cfg = config or UdpConfig()
-        self._clock = clock_ns
+        self._clock = time.monotonic_ns
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, cfg.recv_buffer)
@@ -256,9 +270,9 @@ class UdpSource:
 
     def read(self, t: float) -> SourceFrame | None:
         """One frame per patch from its playout buffer; ``None`` when neither has one."""
-        now = self._clock()
+        now, wall = self._clock(), time.time_ns()
         with self._lock:
-            taken = [lane.take(now) for lane in self._lanes]
+            taken = [lane.take(now, wall) for lane in self._lanes]
             values = np.stack([lane.last_values for lane in self._lanes])
         if all(x is None for x in taken):
             return None

@@ -89,6 +89,7 @@ class ReplaySource:
             note=CANNOT_INJECT,
             position=(self.index, len(self.frames)),
             looping=self.loop,
+            ended=not self.loop and self.index >= len(self.frames),
         )
 
     def reset(self) -> None:

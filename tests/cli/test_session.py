@@ -95,16 +95,17 @@ def test_a_foxglove_export_with_a_model_carries_the_live_loop_s_output(store, tm
 @pytest.mark.parametrize(
     ("argv", "words"),
     [
-        (["session", "export", "{store}", "--format", "mcap", "--out", "{store}"], "exists"),
+        (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}"], "exists"),
         (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--ids", "9"], "unknown trajectory id 9; valid: 1, 2, 3, 4"),
         (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--ids", "1,x"], "comma-separated integers"),
         (["session", "export", "{store}", "--format", "mcap", "--out", "{tmp}/b", "--limit", "0"], "--limit must be a positive"),
         (["session", "export", "{store}", "--format", "rosbag2", "--out", "{tmp}/no/b"], "does not exist"),
+        (["session", "export", "{store}", "--format", "foxglove", "--out", "{store}/x.mcap"], "lies inside the store"),
         (["dataset", "import-bag", "{tmp}/junk.db3", "--into", "{tmp}/c"], "not a readable rosbag2 bag"),
         (["dataset", "import-bag", "{tmp}/nope", "--into", "{tmp}/c"], "no bag at"),
         (["dataset", "import-bag", "{bag}", "--into", "{tmp}/c", "--label-topic", "/x"], "unknown topic in"),
     ],
-    ids=["out-exists", "unknown-id", "bad-ids", "bad-limit", "no-folder", "junk-bag", "no-bag", "no-topic"],
+    ids=["out-exists", "unknown-id", "bad-ids", "bad-limit", "no-folder", "out-in-store", "junk-bag", "no-bag", "no-topic"],
 )  # fmt: skip
 def test_bad_input_is_one_line_exit_2_and_changes_nothing(store, tmp_path, capsys, argv, words):
     bag = tmp_path / "bag"

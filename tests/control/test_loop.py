@@ -190,3 +190,34 @@ def test_the_real_time_thread_asks_for_its_priority(robot_scene_factory):
     assert os.getpriority(os.PRIO_PROCESS, 0) == own  # the rest of the process keeps its own
     with pytest.raises(ConfigError, match="niceness"):
         LoopConfig(priority=-30)
+
+
+def test_an_estop_zeroes_every_command_at_the_very_next_tick(robot_scene_factory):
+    """Not at the next 20 Hz command tick: the tick that takes the intent stops."""
+    loop = make_loop(robot_scene_factory, pressed_frames(500), FixedClassifier("pull", "pull"))
+    for offset in range(5):  # whatever the phase of the command ticks
+        loop.run(0.5 + 0.01 * offset)
+        assert np.any(loop.snapshot().commands != 0)
+        loop.submit(EStop())
+        assert np.all(loop.tick().commands == 0)
+        loop.submit(Release())
+
+
+def test_a_silent_patch_stops_its_own_side_within_the_watchdog_and_one_tick(
+    robot_scene_factory,
+):
+    frames = pressed_frames(400)
+    valid = np.ones((400, 2), bool)
+    valid[150:, 0] = False  # the left patch goes silent at tick 150
+    src = ReplaySource(frames, valid=valid)
+    loop = TeleopLoop(robot_scene_factory(), src, FixedClassifier("pull", "pull"))
+    loop.run(1.5)
+    s = loop.snapshot()
+    assert np.any(s.commands[0] != 0) and np.any(s.commands[1] != 0)
+    t_last = s.t
+    while np.any(loop.snapshot().commands[0] != 0):
+        loop.tick()
+        assert loop.snapshot().t - t_last <= 0.1 + 0.01 + 1e-9
+    s = loop.snapshot()
+    assert s.safety.side_stale == (True, False) and not s.safety.watchdog
+    assert np.any(loop.run(0.3).commands[1] != 0)  # the right side goes on

@@ -75,6 +75,14 @@ def test_a_model_swap_travels_as_its_folder(loop: ProcessLoop) -> None:
     _until(lambda: loop.snapshot().model is None)
 
 
+def test_ctrl_c_is_the_server_s_the_child_ticks_on(loop: ProcessLoop) -> None:
+    """Ctrl-C in a terminal reaches the whole process group; the server decides."""
+    os.kill(loop.pid, signal.SIGINT)
+    seq = loop.snapshot().seq
+    _until(lambda: loop.snapshot().seq > seq + 50)
+    assert process_alive(loop.pid) and loop.error is None
+
+
 def test_a_bad_source_is_raised_in_the_server() -> None:
     with pytest.raises(SourceError, match="no such store"):
         ProcessLoop(LoopSpec(source=SourceSpec("replay", "/nonexistent/x")))

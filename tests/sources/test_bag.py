@@ -49,3 +49,46 @@ def test_a_missing_or_broken_bag_is_one_clear_error(tmp_path) -> None:
     (tmp_path / "x.mcap").write_bytes(b"garbage")
     with pytest.raises(SourceError, match="cannot play the bag"):
         open_source(parse_source(f"bag:{tmp_path / 'x.mcap'}"))
+
+
+def _driver_bag(path, n: int, *, offset_ns: int, jitter_ns: int):
+    """A bag as a driver's recorder writes it: both patches every 10 ms, header stamps on
+    the driver's clock (``offset_ns`` from the receive times) with jitter."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from smi_console.data.bag_layout import SKIN_FRAME_MSG, SKIN_FRAME_TYPE, SKIN_TOPICS
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    ts.register(get_types_from_msg(SKIN_FRAME_MSG, SKIN_FRAME_TYPE))
+    T, H, F = (ts.types[k] for k in ("builtin_interfaces/msg/Time", "std_msgs/msg/Header",
+                                      SKIN_FRAME_TYPE))  # fmt: skip
+    rng = np.random.default_rng(0)
+    values = rng.random((n, 2, 301), dtype=np.float32)
+    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conns = {
+            s: w.add_connection(t, SKIN_FRAME_TYPE, typestore=ts) for s, t in SKIN_TOPICS.items()
+        }
+        for k in range(n):
+            for j, side in enumerate(("left", "right")):
+                recv = 10**15 + k * 10_000_000 + j * 1000
+                ns = recv + offset_ns + int(rng.integers(-jitter_ns, jitter_ns + 1))
+                msg = F(header=H(stamp=T(sec=ns // 10**9, nanosec=ns % 10**9), frame_id=""),
+                        seq=k, patch=side, valid=True, values=values[k, j])  # fmt: skip
+                w.write(conns[side], recv, ts.serialize_cdr(msg, SKIN_FRAME_TYPE))
+    return path, values
+
+
+def test_a_driver_s_bag_with_its_own_clock_and_jitter_plays_one_frame_a_tick(tmp_path) -> None:
+    from smi_console.sources.collect import collect
+
+    bag, values = _driver_bag(tmp_path / "drv", 200, offset_ns=-3_000_000_000, jitter_ns=3_000_000)
+    src = open_source(parse_source(f"bag:{bag}"), loop=False)
+    try:
+        got = [src.read(0.0) for _ in range(200)]
+        assert all(g is not None and g.valid == (True, True) for g in got)
+        assert np.array_equal(np.stack([g.values for g in got]), values)
+        assert src.read(0.0) is None and src.status().ended
+    finally:
+        src.close()
+    assert len(collect(parse_source(f"bag:{bag}"), 5.0).frames) == 200

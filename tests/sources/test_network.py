@@ -149,3 +149,30 @@ def test_a_busy_port_and_a_bad_address_say_what_to_do(source: UdpSource) -> None
         parse_udp("udp://nohostport")
     with pytest.raises(Exception, match="max_depth"):
         UdpConfig(max_depth=0)
+
+
+def test_a_burst_is_cut_to_the_buffer_s_depth_without_counting_it_lost(source: UdpSource) -> None:
+    frames = _frames(30)
+    send(iter(frames), ("127.0.0.1", source.port), SendConfig(rate_hz=5000))
+    time.sleep(0.2)  # all 30 arrived while nobody read (a stalled loop)
+    got = [f for f in _consume(source, 0.3) if f is not None]
+    st = source.stats()
+    depth = source.config.max_depth
+    assert st.dropped == 2 * (30 - depth) and st.lost == 0
+    assert _played(got, 30) == [list(range(30 - depth, 30))] * 2  # the newest, in order
+
+
+def test_a_driver_restarted_at_once_is_played_at_once(source: UdpSource) -> None:
+    to = ("127.0.0.1", source.port)
+    th = threading.Thread(target=send, args=(iter(_frames(150)), to), daemon=True)
+    th.start()
+    first = _consume(source, 1.6)
+    th.join(5)
+    th = threading.Thread(target=send, args=(iter(_frames(40, seed=3)), to), daemon=True)
+    th.start()  # no silence: the new driver's sequence starts again at 0
+    again = [f for f in _consume(source, 0.6) if f is not None]
+    th.join(5)
+    assert _played(first, 150) == [list(range(150))] * 2
+    assert _played(again, 40) == [list(range(40))] * 2
+    st = source.stats()
+    assert st.restarts == 2 and st.duplicated == 0 and st.late == 0

@@ -7,6 +7,7 @@ from typing import Annotated, Literal, TypeVar
 from pydantic import MISSING, BaseModel, Field
 
 from smi_console.server.schemas.base import sometimes
+from smi_console.sources.base import SourceKind
 
 T = TypeVar("T")
 # Fixed lengths as bounded lists, not tuples: a tuple's schema (prefixItems) is valid
@@ -57,12 +58,13 @@ class Stream(BaseModel):
 class Source(BaseModel):
     """Where the loop's skin frames come from."""
 
-    kind: Literal["sim", "replay", "udp", "bag"] = Field(description="which source")
+    kind: SourceKind = Field(description="which source")
     name: str = Field(description="where its frames come from, in words")
     can_inject: bool = Field(description="whether the simulated hand can perform motions")
     note: str = Field(description="why it cannot (shown beside the injection controls)")
     position: PerPatch[int] | None = Field(description="a recording's [frame, of]")
     looping: bool = Field(description="a recording starts again at its end")
+    ended: bool = Field(description="a recording reached its end and is silent")
     stream: Stream | MISSING = sometimes("a network source's counters")
 
 
