@@ -149,10 +149,12 @@ def build_live_loop(
     source: SourceSpec | None = None,
     support: str = "elastomer",
     seed: int = 0,
+    teleop: bool = False,
 ) -> TeleopLoopAdapter:
     """The robot driven by ``source`` (default: the simulation with its two operator
-    hands), the classifier (if given), and the loop."""
-    from smi_console.control.loop import TeleopLoop
+    hands), the classifier (if given), and the loop; teleoperation starts off (a real
+    robot must not move on the first touch) unless ``teleop``."""
+    from smi_console.control.loop import LoopConfig, TeleopLoop
     from smi_console.sources.spec import open_live
 
     classifier, name = None, None
@@ -162,7 +164,7 @@ def build_live_loop(
         classifier, name = StreamingClassifier.load(model_dir), Path(model_dir).name
     scene, frames = open_live(source or SourceSpec("sim"), support=support, seed=seed)
     try:
-        loop = TeleopLoop(scene, frames, classifier, model_name=name)
+        loop = TeleopLoop(scene, frames, classifier, LoopConfig(teleop=teleop), model_name=name)
     except BaseException:
         frames.close()
         raise

@@ -55,6 +55,7 @@ class LoopSpec:
         support: patch support of the simulated robot.
         seed: the simulated operator's and the sensors' seed.
         history: frames kept here for recording.
+        teleop: teleoperation enabled at start (the console starts with it off).
     """
 
     model_dir: str | None = None
@@ -62,6 +63,7 @@ class LoopSpec:
     support: str = "elastomer"
     seed: int = 0
     history: int = 1500
+    teleop: bool = False
 
 
 class _Start:
@@ -79,7 +81,11 @@ def _child(spec: LoopSpec, intents: mp.Queue, out: mp.Queue, server_pid: int) ->
 
     try:
         adapter = build_live_loop(
-            spec.model_dir, source=spec.source, support=spec.support, seed=spec.seed
+            spec.model_dir,
+            source=spec.source,
+            support=spec.support,
+            seed=spec.seed,
+            teleop=spec.teleop,
         )
     except BaseException as exc:  # the server raises it as one clear error
         out.put(("failed", type(exc).__name__, str(exc)))

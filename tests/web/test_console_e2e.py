@@ -160,6 +160,21 @@ class Flow:
         self.poke_a_cell_in_3d(view)
         self.shot("01-open")
         self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
+        self.teleop_on()
+
+    def teleop_on(self) -> None:
+        """The console starts with teleop off and says how to turn it on; T does."""
+        badge = self.page.locator("#pill-teleop")
+        assert not self.last()["safety"]["teleop"] and "T to enable" in badge.inner_text()
+        assert "warn" in badge.get_attribute("class")
+        self.page.keyboard.press("?")  # the shortcut help
+        assert self.page.is_visible("#help") and "teleop on / off" in self.page.inner_text("#help")
+        self.page.keyboard.press("Escape")
+        assert not self.page.is_visible("#help")
+        assert not self.last()["safety"]["estop"]  # Esc closed the help, no e-stop
+        self.page.keyboard.press("t")
+        _until(lambda: self.last()["safety"]["teleop"], 10, "teleop to turn on")
+        _until(lambda: badge.inner_text() == "TELEOP ON", 10, "the teleop badge")
 
     def poke_a_cell_in_3d(self, view) -> None:
         """Aim the page's 3D camera at a cell of the right patch and click it: the hand
@@ -358,6 +373,9 @@ class Flow:
         time.sleep(0.3)
         assert np.all(np.asarray(self.last()["commands"]) == 0.0)
         assert "latched" in self.page.inner_text("#btn-estop").lower()
+        estop = self.page.locator("#pill-estop")
+        _until(lambda: "bad" in estop.get_attribute("class"), 10, "the e-stop badge to turn red")
+        assert estop.inner_text().startswith("E-STOP LATCHED")
         self.shot("08-estop")
 
 

@@ -64,7 +64,7 @@ def udp_console(tmp_path: Path):
          "--from", f"replay:{tmp_path / 'hands.npy'}"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )  # fmt: skip
-    yield con, port
+    yield con, port, driver
     driver.kill()
     driver.wait()
     con.stop()
@@ -76,7 +76,7 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
         from playwright import sync_api
     else:
         sync_api = pytest.importorskip("playwright.sync_api")
-    console, port = udp_console
+    console, port, driver = udp_console
     state = console.state
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     errors: list[str] = []
@@ -120,6 +120,13 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
             assert page.evaluate(PAINTED_JS) > 1000  # cells drawn in their verdict's colour
             assert "received" in page.inner_text("#health-stream")
             page.screenshot(path=str(ARTIFACTS / "udp-02-health.png"))
+
+            driver.kill()  # the skin's driver dies: the watchdog badge turns red
+            dog = page.locator("#pill-watchdog")
+            _until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
+            assert dog.inner_text().startswith("WATCHDOG")
+            assert "silent" in page.inner_text("#pill-source")
+            page.screenshot(path=str(ARTIFACTS / "udp-03-watchdog.png"))
         finally:
             browser.close()
     assert not errors, errors

@@ -1,25 +1,14 @@
-// The console page: live view, injection, safety; labelling and training live in their modules.
+// The console page: live view, injection, safety; labelling, training and health live in
+// their modules, and the shared state in store.js (modules import it, never this file).
 import { api, decodeFrames, get, post, stream, url } from "./api.js";
 import { drawBars, Heatmap, History, setStops } from "./draw.js";
 import { initData, onStoreRev, playback } from "./data.js";
 import { el, fill } from "./dom.js";
 import { initHealth } from "./health.js";
+import { act, toast, ui } from "./store.js";
 import { initTrain, onJob, onModelsRev } from "./train.js";
 
 const $ = (id) => document.getElementById(id);
-export const ui = { meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null, cmdCells: null, jobFetch: 0 };
-
-export function toast(msg, bad = false) {
-  const el = $("inject-state");
-  el.textContent = msg; el.style.color = bad ? "#e5484d" : "";
-  console[bad ? "warn" : "log"](msg);
-}
-
-export async function act(fn, ok) {
-  try { const r = await fn(); if (ok) toast(typeof ok === "function" ? ok(r) : ok); return r; }
-  catch (e) { toast(`${e.status || ""} ${e.message}`, true); alert(e.message); return null; }
-}
-
 function fillSelect(sel, items, labels) {
   for (let i = 0; i < items.length; i++) {
     const o = document.createElement("option"); o.value = items[i]; o.textContent = labels ? labels[i] : items[i];
@@ -56,11 +45,16 @@ function teleop() {
   act(() => post("/api/teleop", { enabled: !on }), on ? "teleop disabled" : "teleop enabled");
 }
 
+function help(show) { $("help").classList.toggle("hidden", show === undefined ? undefined : !show); }
+
 function keys() {
   document.addEventListener("keydown", (ev) => {
     if (["INPUT", "SELECT", "TEXTAREA"].includes(document.activeElement.tagName) && ev.key !== "Escape") return;
     const sel = $("inj-motion");
     const k = ev.key;
+    const helpOpen = !$("help").classList.contains("hidden");
+    if (k === "?") { help(); ev.preventDefault(); return; }
+    if (helpOpen && k === "Escape") { help(false); ev.preventDefault(); return; }
     if (k === "Escape" || k === "e" || k === "E") estop();
     else if ((k === "i" || k === "I") && !ui.injectOff) fire();
     else if ((k === "h" || k === "H") && !ui.injectOff) toggleHold();
@@ -104,9 +98,55 @@ function renderSource(m) {
   }
 }
 
+// The three most likely classes per patch, large.
+function renderTop3(probs, names) {
+  ["left", "right"].forEach((side, i) => {
+    const p = probs ? probs[i] : null;
+    const order = p ? p.map((v, k) => [v, k]).sort((a, b) => b[0] - a[0]).slice(0, 3) : [];
+    fill($("top3-" + side), order.length
+      ? order.map(([v, k]) => el("li", {}, names[k], el("span", { class: "p" }, (100 * v).toFixed(0) + " %")))
+      : [el("li", {}, "classifier off")]);
+  });
+}
+
+// The commands per side as gauges: the bar is the share of each command's saturation.
+function renderGauges(commands) {
+  const names = ui.meta.commands, sat = ui.meta.command_saturation;
+  if (!ui.gauges) {
+    ui.gauges = [[], []];
+    fill($("gauges"), ["left", "right"].map((side, i) => el("div", { class: "gauge-side" },
+      el("h3", {}, side + " arm"),
+      names.map((n) => {
+        const f = el("div", { class: "fill" }), v = el("span", { class: "mono" });
+        ui.gauges[i].push([f, v]);
+        return el("div", { class: "gauge", dataset: { cmd: `${side}-${n}` } },
+          el("span", {}, n), el("div", { class: "track" }, el("div", { class: "mid" }), f), v);
+      }))));
+  }
+  commands.forEach((row, i) => row.forEach((x, j) => {
+    const [f, v] = ui.gauges[i][j], s = Math.max(-1, Math.min(1, x / (sat[j] || 1)));
+    f.style.left = (s < 0 ? 50 + 50 * s : 50) + "%"; f.style.width = Math.abs(50 * s) + "%";
+    v.textContent = x.toFixed(3);
+  }));
+}
+
+// What stops the robot now, in words (as control.safety.stop_reasons says it).
+function safetyLine(sf) {
+  const all = [];
+  if (sf.estop) all.push("E-STOP latched");
+  if (sf.watchdog === "overdue") all.push("watchdog: no skin frames");
+  if (sf.malformed) all.push("malformed frames");
+  if (!sf.teleop) all.push("teleop off (commands not sent)");
+  const sides = ["left", "right"].map((s, i) => (sf.side_stale || [])[i] ? `${s} patch silent`
+    : (sf.side_stopped || [])[i] ? `${s}: no touch or low force` : null).filter(Boolean);
+  const reasons = all.length ? all : sides;
+  return reasons.length ? "stopped — " + reasons.join("; ") : "both arms may move";
+}
+
 function render(m) {
   const names = ui.meta.class_names;
   const probs = m.probs;
+  renderTop3(probs, names);
   drawBars($("bars-left"), probs ? probs[0] : null, names);
   drawBars($("bars-right"), probs ? probs[1] : null, names);
   $("pred-left").textContent = m.pred[0] || "—";
@@ -117,26 +157,31 @@ function render(m) {
     ui.heat.draw(decodeFrames(m.frames), $("modality").value, m.ft);
     $("ft").textContent = "F_t (N)  left " + m.ft[0].map((v) => v.toFixed(2)).join(" ") + "   right " + m.ft[1].map((v) => v.toFixed(2)).join(" ");
   }
-  const cmd = ui.meta.commands;
-  if (!ui.cmdCells) {  // built once; later ticks only set the numbers
-    ui.cmdCells = [[], []];
-    const rows = [el("tr", {}, el("th"), cmd.map((c) => el("th", {}, c)))];
-    ["left", "right"].forEach((s, i) => rows.push(el("tr", {}, el("td", {}, s),
-      cmd.map((c) => { const td = el("td", { dataset: { cmd: `${s}-${c}` } }); ui.cmdCells[i].push(td); return td; }))));
-    fill($("commands"), rows);
-  }
-  m.commands.forEach((row, i) => row.forEach((v, j) => { ui.cmdCells[i][j].textContent = v.toFixed(3); }));
+  renderGauges(m.commands);
   const sf = m.safety || {};
-  $("safety").textContent = "safety: " + Object.entries(sf).map(([k, v]) => `${k}=${typeof v === "object" ? JSON.stringify(v) : v}`).join("  ");
-  $("latency").textContent = "latency (ms): " + (Object.entries(m.latency_ms).map(([k, v]) => `${k} ${v.toFixed(2)}`).join("  ") || "—");
+  $("safety").textContent = "safety: " + safetyLine(sf);
+  const lat = m.latency_ms, budget = 1000 / ui.meta.rate_hz;
+  const stages = ["physics", "sensing", "inference", "mapping", "ik", "publish"].filter((k) => k in lat);
+  const tick = stages.reduce((a, k) => a + lat[k], 0);
+  const c2c = ["left", "right"].map((s) => lat[`contact→command ${s}`]).filter((v) => v !== undefined);
+  $("latency").textContent = `tick ${tick.toFixed(1)} ms of its ${budget.toFixed(0)} ms budget`
+    + ` (${stages.map((k) => `${k} ${lat[k].toFixed(1)}`).join(", ")})`
+    + `  ·  last contact → first command ${c2c.length ? Math.max(...c2c).toFixed(0) + " ms" : "—"}`;
+  $("latency").classList.toggle("late", tick > budget);
   const es = $("btn-estop");
   es.classList.toggle("latched", !!sf.estop); es.textContent = sf.estop ? "E-STOP LATCHED — release" : "E-STOP";
   $("btn-teleop").textContent = "Teleop: " + (sf.teleop ? "on" : "off");
   $("btn-teleop").classList.toggle("active", !!sf.teleop);
+  pill("pill-teleop", sf.teleop ? "TELEOP ON" : "teleop off · T to enable", sf.teleop ? "ok" : "warn");
+  $("pill-teleop").title = sf.teleop ? "the robot follows the classified contact motions" : "commands are computed but not sent: press T or the Teleop button";
+  const reason = sf.last_event || "";
+  pill("pill-estop", sf.estop ? "E-STOP LATCHED" + (reason ? ": " + reason : "") : "e-stop free", sf.estop ? "bad" : "ok");
+  pill("pill-ik", sf.ik === "ok" || sf.ik === undefined ? "IK ok" : "IK: " + sf.ik, sf.ik === "ok" || sf.ik === undefined ? "ok" : "bad");
   pill("pill-sim", sf.simulation === false ? "sim off" : "sim t=" + m.t.toFixed(1) + " s", sf.simulation === false ? "warn" : "ok");
   renderSource(m);
   pill("pill-model", m.model ? "model " + m.model : "classifier off", m.model ? "ok" : "warn");
-  pill("pill-watchdog", "watchdog " + (sf.watchdog ?? "?"), sf.watchdog === "ok" || sf.watchdog === true ? "ok" : "bad");
+  const dogOk = sf.watchdog === "ok";
+  pill("pill-watchdog", dogOk ? "watchdog ok" : "WATCHDOG: " + (reason.startsWith("no good skin frame") ? reason : "no skin frames"), dogOk ? "ok" : "bad");
   pill("pill-rtf", "RTF " + m.rtf.toFixed(2), m.rtf >= 0.95 ? "ok" : "warn");
   $("inject-state").dataset.injecting = m.injecting ? JSON.stringify(m.injecting) : "";
   const banners = (m.banners || []).join("\n");
@@ -194,6 +239,8 @@ async function main() {
   $("btn-hold").onclick = toggleHold;
   $("btn-estop").onclick = estop;
   $("btn-teleop").onclick = teleop;
+  $("btn-help").onclick = () => help();
+  $("help").onclick = (ev) => { if (ev.target === $("help")) help(false); };
   $("btn-reset").onclick = () => act(() => post("/api/reset"), "scene reset");
   $("btn-export").href = url("/api/export");
   tabs(); keys();

@@ -1,6 +1,6 @@
 // Labelling: record, "that was wrong", trajectory list, playback, relabel/tag/delete/undo, counts.
 import { api, decodeFrames, del, get, patch, post } from "./api.js";
-import { act, toast, ui } from "./app.js";
+import { act, toast, ui } from "./store.js";
 import { el, fill as fillNode } from "./dom.js";
 import { drawCounts } from "./draw.js";
 

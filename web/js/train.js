@@ -1,6 +1,6 @@
 // Retrain: start/cancel, progress and curves, comparison with the current model, model list.
 import { get, post } from "./api.js";
-import { act, ui } from "./app.js";
+import { act, ui } from "./store.js";
 import { el, fill } from "./dom.js";
 import { drawConfusion, drawCurves } from "./draw.js";
 

@@ -9,6 +9,7 @@ from fastapi import APIRouter, Depends
 from pydantic import Field
 
 from smi_console.classes import CLASS_SLUGS, display_name
+from smi_console.control.mapping import MappingConfig
 from smi_console.server.colors import COLOR_STOPS, HEAT_MODALITIES
 from smi_console.server.encode import COMMAND_NAMES
 from smi_console.server.routers.body import Body
@@ -74,6 +75,7 @@ def meta() -> Meta:
         classes=list(CLASS_SLUGS),
         class_names=[display_name(c) for c in CLASS_SLUGS],
         commands=list(COMMAND_NAMES),
+        command_saturation=[float(v) for v in MappingConfig.load().saturations],
         operators=operator_names(),
         channels=list(CHANNELS),
         rate_hz=RATE_HZ,

@@ -20,6 +20,9 @@ class Meta(BaseModel):
     classes: list[str] = Field(description="the 17 class slugs, in class order")
     class_names: list[str] = Field(description="their display names")
     commands: list[str] = Field(description="names of the 8 mapped commands")
+    command_saturation: list[float] = Field(
+        description="per command, the largest magnitude the mapping sends (the gauges' scale)"
+    )
     operators: list[str] = Field(description="operator profiles the hand can play")
     channels: list[str] = Field(description="the 7 channels of a cell")
     rate_hz: float = Field(description="tick rate of the live loop")
