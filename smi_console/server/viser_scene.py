@@ -25,6 +25,7 @@ from smi_console.errors import UnknownNameError
 from smi_console.server.colors import HEAT_MODALITIES, HeatModality, heat_colors
 from smi_console.server.live import Command, LiveLoop, Poke
 from smi_console.server.meshes import body_meshes, hexagon_prism
+from smi_console.sim import names
 from smi_console.skin.frame import N_CELLS, SIDES, side_index
 from smi_console.skin.layout import CELL_RADIUS_M
 from smi_console.worker import Worker
@@ -71,6 +72,31 @@ def _mat_to_wxyz(mat: np.ndarray) -> np.ndarray:
     q = np.zeros(4)
     mujoco.mju_mat2Quat(q, np.asarray(mat, np.float64).reshape(9))
     return q
+
+
+def frame_patches_and_arms(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """Where the 3D view's camera starts: looking at both patches and both end effectors,
+    from the front and above, far enough for all four to fit a 50 degree view."""
+    points = []
+    for side in SIDES:
+        b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, names.patch_mount(side))
+        if b >= 0:
+            points.append(d.xpos[b])
+        s = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{side}_ee")
+        if s >= 0:
+            points.append(d.site_xpos[s])
+    if not points:
+        torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        look = d.xpos[torso] if torso >= 0 else np.array([0.0, 0.0, 0.8])
+        return look, look + np.array([2.2, -1.9, 0.9])
+    pts = np.asarray(points)
+    look = pts.mean(axis=0)
+    radius = float(np.max(np.linalg.norm(pts - look, axis=1))) + 0.15
+    # in front (+x), to the right and above: the patches face sideways (their normals are
+    # +-y), so the right one is seen at about 45 degrees and the left one at its edge
+    direction = np.array([1.0, -0.85, 0.75])
+    distance = radius / np.tan(np.radians(25.0)) + 0.3
+    return look, look + direction / np.linalg.norm(direction) * distance
 
 
 class SceneView:
@@ -151,10 +177,9 @@ class SceneView:
         if key >= 0:
             mujoco.mj_resetDataKeyframe(m, d, key)
         mujoco.mj_forward(m, d)
-        torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
-        look = d.xpos[torso] if torso >= 0 else np.array([0.0, 0.0, 0.8])
+        look, position = frame_patches_and_arms(m, d)
         srv.initial_camera.look_at = tuple(look)
-        srv.initial_camera.position = tuple(look + np.array([2.2, -1.9, 0.9]))
+        srv.initial_camera.position = tuple(position)
         # Body nodes nest like the kinematic tree, so a moving base is one update, not 26.
         self._parent = np.asarray(m.body_parentid)
         lpos, lquat = local_poses(d.xpos, d.xquat, self._parent)

@@ -70,6 +70,27 @@ def udp_console(tmp_path: Path):
     con.stop()
 
 
+def _check_sizes(page) -> None:
+    """Usable at 1280x800 and 1920x1080: no sideways scroll; a screenshot of each."""
+    for w, h in ((1280, 800), (1920, 1080)):
+        page.set_viewport_size({"width": w, "height": h})
+        page.wait_for_timeout(300)
+        overflow = page.evaluate("document.documentElement.scrollWidth - innerWidth")
+        assert overflow <= 1, f"{w}x{h}: the page is {overflow} px wider than the window"
+        page.screenshot(path=str(ARTIFACTS / f"udp-size-{w}x{h}.png"))
+    page.set_viewport_size({"width": 1400, "height": 1000})
+
+
+def _kill_the_driver(page, driver) -> None:
+    """The skin's driver dies: the watchdog badge turns red and the source says silent."""
+    driver.kill()
+    dog = page.locator("#pill-watchdog")
+    _until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
+    assert dog.inner_text().startswith("WATCHDOG")
+    assert "silent" in page.inner_text("#pill-source")
+    page.screenshot(path=str(ARTIFACTS / "udp-03-watchdog.png"))
+
+
 def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -> None:
     assert HAVE_CHROMIUM, f"CI is set but {CHROMIUM} is missing: .ci/run installs it"
     if IN_CI:
@@ -95,6 +116,7 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
             assert page.is_disabled("#btn-inject") and page.is_disabled("#btn-hold")
             assert "skin's driver" in page.inner_text("#inject-off")
             page.screenshot(path=str(ARTIFACTS / "udp-01-open.png"))
+            _check_sizes(page)
 
             n0 = state.revs.store
             page.click("button[data-tab='data']")
@@ -121,12 +143,7 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
             assert "received" in page.inner_text("#health-stream")
             page.screenshot(path=str(ARTIFACTS / "udp-02-health.png"))
 
-            driver.kill()  # the skin's driver dies: the watchdog badge turns red
-            dog = page.locator("#pill-watchdog")
-            _until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
-            assert dog.inner_text().startswith("WATCHDOG")
-            assert "silent" in page.inner_text("#pill-source")
-            page.screenshot(path=str(ARTIFACTS / "udp-03-watchdog.png"))
+            _kill_the_driver(page, driver)
         finally:
             browser.close()
     assert not errors, errors
