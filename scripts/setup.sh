@@ -18,6 +18,14 @@ PY=${PYTHON:-python3}
 # torch is pinned to the CPU build (the README explains why).
 target="."
 [ "$editable" = 1 ] && target="-e ."
+# The page's chart library (uPlot, MIT) from the npm registry, before the package is built
+# (the wheel carries web/ as it is). Without npm the page draws its charts itself.
+if command -v npm >/dev/null 2>&1; then
+  npm ci --prefix web --no-audit --no-fund --loglevel=error >/dev/null \
+    || echo "setup.sh: npm ci failed in web/; the page falls back to its own charts" >&2
+else
+  echo "setup.sh: npm not found; the page falls back to its own charts (install Node.js for uPlot)" >&2
+fi
 .venv/bin/python -m pip install -q torch==2.13.0
 .venv/bin/python -m pip install -q $target
 if [ "$dev" = 1 ]; then

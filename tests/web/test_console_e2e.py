@@ -329,6 +329,10 @@ class Flow:
         page.wait_for_selector("#tr-state[data-state='done']", timeout=240_000)
         assert page.evaluate("document.getElementById('tr-progress').value") == epochs
         page.wait_for_selector("#tr-result:not(.hidden)")
+        # the curves are a uPlot chart with axes and a legend (loss, val ACC)
+        legend = page.inner_text("#tr-curves-box .u-legend")
+        assert "loss" in legend and "val ACC" in legend
+        assert page.locator("#tr-curves-box .u-axis").count() == 3  # epoch, loss, ACC
         self.job = self.state.jobs.status()
         self.shot("06-trained")
         page.click("#btn-activate-new")

@@ -81,6 +81,16 @@ def _check_sizes(page) -> None:
     page.set_viewport_size({"width": 1400, "height": 1000})
 
 
+def _check_history_chart(page) -> None:
+    """The probability history: a uPlot chart per patch with a time axis and a legend
+    entry for every class."""
+    names = page.evaluate("fetch('/api/meta').then((r) => r.json())")["class_names"]
+    legend = page.inner_text("#history-box")
+    assert all(n in legend for n in names), legend
+    assert page.locator("#history-box .uplot").count() == 2
+    assert page.locator("#history-box .u-legend .u-series").count() == 2 * len(names)
+
+
 def _kill_the_driver(page, driver) -> None:
     """The skin's driver dies: the watchdog badge turns red and the source says silent."""
     driver.kill()
@@ -117,6 +127,7 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
             assert "skin's driver" in page.inner_text("#inject-off")
             page.screenshot(path=str(ARTIFACTS / "udp-01-open.png"))
             _check_sizes(page)
+            _check_history_chart(page)
 
             n0 = state.revs.store
             page.click("button[data-tab='data']")

@@ -1,7 +1,8 @@
 // The console page: live view, injection, safety; labelling, training and health live in
 // their modules, and the shared state in store.js (modules import it, never this file).
 import { api, decodeFrames, get, post, stream, url } from "./api.js";
-import { drawBars, Heatmap, History, setStops } from "./draw.js";
+import { ProbHistory } from "./charts.js";
+import { drawBars, Heatmap, setStops } from "./draw.js";
 import { initData, onStoreRev, playback } from "./data.js";
 import { el, fill } from "./dom.js";
 import { initHealth } from "./health.js";
@@ -151,7 +152,7 @@ function render(m) {
   drawBars($("bars-right"), probs ? probs[1] : null, names);
   $("pred-left").textContent = m.pred[0] || "—";
   $("pred-right").textContent = m.pred[1] || "—";
-  ui.history.push(probs);
+  ui.history.push(m.t, probs);
   ui.history.draw();
   if (!playback.active) {
     ui.heat.draw(decodeFrames(m.frames), $("modality").value, m.ft);
@@ -206,7 +207,7 @@ async function main() {
   const status = await get("/api/status");
   const layout = await get("/api/layout");
   ui.heat = new Heatmap($("heatmap"), layout);
-  ui.history = new History($("history"));
+  ui.history = new ProbHistory($("history-box"), $("history"), ui.meta.class_names);
   fillSelect($("inj-motion"), ui.meta.classes, ui.meta.class_names);
   fillSelect($("inj-operator"), ui.meta.operators);
   $("inj-force").addEventListener("input", () => { $("inj-force-v").textContent = (+$("inj-force").value).toFixed(1); });

@@ -5,7 +5,7 @@ const $ = (id) => document.getElementById(id);
 
 export const ui = {
   meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null,
-  gauges: null, jobFetch: 0, injectOff: undefined, modality: null,
+  gauges: null, curves: null, jobFetch: 0, injectOff: undefined, modality: null,
 };
 
 export function toast(msg, bad = false) {

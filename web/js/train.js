@@ -2,7 +2,8 @@
 import { get, post } from "./api.js";
 import { act, ui } from "./store.js";
 import { el, fill } from "./dom.js";
-import { drawConfusion, drawCurves } from "./draw.js";
+import { TrainCurves } from "./charts.js";
+import { drawConfusion } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
 let shownResult = null;
@@ -37,10 +38,8 @@ export function onJob(job) {
   $("tr-progress").max = epochs; $("tr-progress").value = job.state === "done" ? epochs : job.epoch || 0;
   $("tr-state").textContent = `${job.state}${job.version ? " " + job.version : ""} · epoch ${job.epoch || 0}/${epochs}` + (job.error ? " · " + job.error.split("\n")[0] : "") + (job.waiting ? " · " + job.waiting : "");
   $("tr-state").dataset.state = job.state;
-  drawCurves($("tr-curves"), [
-    { name: "loss", color: "#f0b429", values: h.map((x) => x.loss) },
-    { name: "val ACC", color: "#38c172", values: h.map((x) => x.val_acc), max: 1 },
-  ]);
+  if (!ui.curves) ui.curves = new TrainCurves($("tr-curves-box"), $("tr-curves"));
+  ui.curves.set(h);
   if (job.state === "done" && shownResult !== job.version) { shownResult = job.version; renderResult(job); }
 }
 
