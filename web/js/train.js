@@ -31,12 +31,25 @@ function renderResult(job) {
   $("btn-keep").onclick = () => $("tr-result").classList.add("hidden");
 }
 
+// Seconds left, from when this page saw the epochs end (the reports carry no times).
+const seen = { version: null, marks: [] };
+function eta(job, epochs) {
+  if (job.version !== seen.version) { seen.version = job.version; seen.marks = []; }
+  const e = job.epoch || 0, last = seen.marks[seen.marks.length - 1];
+  if (!last || last[0] !== e) seen.marks.push([e, performance.now()]);
+  if (job.state !== "running" || seen.marks.length < 2) return "";
+  const [e0, t0] = seen.marks[0], [e1, t1] = seen.marks[seen.marks.length - 1];
+  if (e1 <= e0) return "";
+  const s = ((t1 - t0) / 1000 / (e1 - e0)) * (epochs - e1);
+  return ` · about ${s < 90 ? Math.round(s) + " s" : Math.round(s / 60) + " min"} left`;
+}
+
 export function onJob(job) {
   if (!job) return;
   const h = job.history || [];
   const epochs = job.epochs || 1;
   $("tr-progress").max = epochs; $("tr-progress").value = job.state === "done" ? epochs : job.epoch || 0;
-  $("tr-state").textContent = `${job.state}${job.version ? " " + job.version : ""} · epoch ${job.epoch || 0}/${epochs}` + (job.error ? " · " + job.error.split("\n")[0] : "") + (job.waiting ? " · " + job.waiting : "");
+  $("tr-state").textContent = `${job.state}${job.version ? " " + job.version : ""} · epoch ${job.epoch || 0}/${epochs}` + eta(job, epochs) + (job.error ? " · " + job.error.split("\n")[0] : "") + (job.waiting ? " · " + job.waiting : "");
   $("tr-state").dataset.state = job.state;
   if (!ui.curves) ui.curves = new TrainCurves($("tr-curves-box"), $("tr-curves"));
   ui.curves.set(h);
