@@ -333,6 +333,12 @@ class Flow:
         legend = page.inner_text("#tr-curves-box .u-legend")
         assert "loss" in legend and "val ACC" in legend
         assert page.locator("#tr-curves-box .u-axis").count() == 3  # epoch, loss, ACC
+        # both confusion matrices as labelled heatmaps (17 rows and a header), and the
+        # change per class beside the two models' ACC
+        for cm in ("#cm-current", "#cm-new"):
+            assert page.locator(f"{cm} table.cm tr").count() in (0, 18)
+        assert page.locator("#cm-new table.cm tr").count() == 18
+        assert "pp" in page.inner_text("#tr-compare")
         self.job = self.state.jobs.status()
         self.shot("06-trained")
         page.click("#btn-activate-new")

@@ -48,7 +48,7 @@ export class ProbHistory {
 // Loss and validation ACC per epoch, with axes (ACC on its own 0..1 scale).
 export class TrainCurves {
   constructor(box, canvas) {
-    this.canvas = canvas;
+    this.canvas = canvas; this.box = box;
     if (!haveCharts) return;
     canvas.classList.add("hidden");
     this.plot = new uPlot({
@@ -69,6 +69,8 @@ export class TrainCurves {
       ]);
       return;
     }
+    const width = Math.max(320, this.box.clientWidth - 8);  // built while its tab was hidden
+    if (this.box.clientWidth > 0 && Math.abs(width - this.plot.width) > 4) this.plot.setSize({ width, height: 180 });
     this.plot.setData([history.map((x, i) => x.epoch ?? i + 1), history.map((x) => x.loss), history.map((x) => x.val_acc ?? null)]);
   }
 }

@@ -1,4 +1,4 @@
-// Canvas drawing: heatmaps, probability bars and history, curves, confusion matrices.
+// Canvas drawing: heatmaps, probability bars, counts, and the fallback history and curves.
 // Cell values mirror smi_console/server/colors.py (same modalities, same colour stops).
 
 const N_CELLS = 43, N_CH = 7, WIDTH = 301;
@@ -182,20 +182,6 @@ export function drawCurves(canvas, series) {
     ctx.fillStyle = s.color;
     ctx.fillText(`${s.name}${last != null ? ": " + last.toFixed(3) : ""}`, 34 + j * 150, 12);
   });
-}
-
-export function drawConfusion(canvas, cm, names) {
-  const ctx = canvas.getContext("2d"), W = canvas.width, H = canvas.height;
-  ctx.fillStyle = "#1a1f26"; ctx.fillRect(0, 0, W, H);
-  if (!cm) { ctx.fillStyle = "#8a94a3"; ctx.fillText("no confusion matrix", 10, 20); return; }
-  const n = cm.length, s = Math.min(W, H) / n;
-  for (let i = 0; i < n; i++) {
-    const tot = cm[i].reduce((a, b) => a + b, 0) || 1;
-    for (let j = 0; j < n; j++) {
-      ctx.fillStyle = color(cm[i][j] / tot); ctx.fillRect(j * s, i * s, s - 1, s - 1);
-    }
-  }
-  canvas.title = "rows: true class, columns: predicted (" + names.join(", ") + ")";
 }
 
 export function drawCounts(canvas, counts, names) {

@@ -3,12 +3,36 @@ import { get, post } from "./api.js";
 import { act, ui } from "./store.js";
 import { el, fill } from "./dom.js";
 import { TrainCurves } from "./charts.js";
-import { drawConfusion } from "./draw.js";
+import { color } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
 let shownResult = null;
 
 function pct(v) { return v == null ? "—" : (100 * v).toFixed(1) + "%"; }
+
+// The change of a class's ACC, in percentage points, coloured by its sign.
+function change(a, b) {
+  if (a == null || b == null) return el("td", {}, "—");
+  const d = 100 * (b - a);
+  return el("td", { class: d > 0.05 ? "up" : d < -0.05 ? "down" : "" }, (d > 0 ? "+" : "") + d.toFixed(1) + " pp");
+}
+
+// A confusion matrix as a labelled heatmap: rows the true class, columns the predicted
+// one (numbered as the rows), each cell the share of its row; hover for the counts.
+function confusionTable(cm, names) {
+  if (!cm) return el("p", { class: "muted" }, "no confusion matrix");
+  const head = el("tr", {}, el("th"), names.map((n, j) => el("th", { title: n }, String(j + 1))));
+  return el("table", { class: "cm" }, head, cm.map((row, i) => {
+    const tot = row.reduce((a, b) => a + b, 0) || 1;
+    return el("tr", {}, el("th", { class: "row" }, `${i + 1} ${names[i]}`), row.map((v, j) => {
+      const share = v / tot;
+      const td = el("td", { title: `${names[i]} → ${names[j]}: ${v} (${(100 * share).toFixed(0)} %)` },
+        share >= 0.1 ? (100 * share).toFixed(0) : "");
+      td.style.background = color(share); td.style.color = share > 0.5 ? "#000" : "#e6e9ee";
+      return td;
+    }));
+  }));
+}
 
 function renderResult(job) {
   const cur = job.current ? job.current.metrics || {} : {};
@@ -16,16 +40,17 @@ function renderResult(job) {
   const names = ui.meta.classes;
   const pcur = cur.per_class || [], pnew = neu.per_class || [];
   const rows = [
-    el("tr", {}, el("th"), el("th", {}, `current ${job.current ? job.current.version : "(none)"}`), el("th", {}, `new ${job.version}`)),
-    el("tr", {}, el("td", {}, el("b", {}, "val ACC (eq. 11)")), el("td", {}, pct(cur.acc)), el("td", {}, pct(neu.acc))),
+    el("tr", {}, el("th"), el("th", {}, `current ${job.current ? job.current.version : "(none)"}`), el("th", {}, `new ${job.version}`), el("th", {}, "change")),
+    el("tr", {}, el("td", {}, el("b", {}, "val ACC (eq. 11)")), el("td", {}, pct(cur.acc)), el("td", {}, pct(neu.acc)), change(cur.acc, neu.acc)),
   ];
   // What the data allow beside it: the share of steps at or after the action begins.
   [["ceiling (data allow)", "ceiling"], ["ACC after action", "acc_after_action"], ["ACC at last step", "acc_last"]]
-    .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])))));
-  names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])))));
+    .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])), key === "ceiling" ? el("td") : change(cur[key], neu[key]))));
+  names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])), change(pcur[i], pnew[i]))));
   fill($("tr-compare"), rows);
-  drawConfusion($("cm-current"), cur.confusion, names);
-  drawConfusion($("cm-new"), neu.confusion, names);
+  const labels = ui.meta.class_names;
+  fill($("cm-current"), confusionTable(cur.confusion, labels));
+  fill($("cm-new"), confusionTable(neu.confusion, labels));
   $("tr-result").classList.remove("hidden");
   $("btn-activate-new").onclick = () => act(() => post(`/api/models/${job.version}/activate`), `activated ${job.version}`).then(() => $("tr-result").classList.add("hidden"));
   $("btn-keep").onclick = () => $("tr-result").classList.add("hidden");
