@@ -97,7 +97,8 @@ def _kill_the_driver(page, driver) -> None:
     dog = page.locator("#pill-watchdog")
     _until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
     assert dog.inner_text().startswith("WATCHDOG")
-    assert "silent" in page.inner_text("#pill-source")
+    # the source's counters are recounted every 0.1 s: its badge may follow a tick later
+    _until(lambda: "silent" in page.inner_text("#pill-source"), 10, "the source badge")
     page.screenshot(path=str(ARTIFACTS / "udp-03-watchdog.png"))
 
 
