@@ -25,10 +25,14 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from smi_console.bench.threads import thread_cpu, thread_groups
 from smi_console.errors import ConfigError
+
+if TYPE_CHECKING:  # (the CLI imports this module at parser time: no server imports here)
+    from smi_console.server.adapter import TeleopLoopAdapter
+    from smi_console.server.loop_process import ProcessLoop
 
 CHROMIUM = "/usr/bin/chromium"
 BROWSER_ARGS = [
@@ -132,20 +136,15 @@ class _BrowserClients:
         self._pw.stop()
 
 
-def loop_stats(loop: Any) -> tuple[float, dict[str, float], float | None]:
+def loop_stats(
+    loop: TeleopLoopAdapter | ProcessLoop,
+) -> tuple[float, dict[str, float], float | None]:
     """The live loop's dropped lag (s), its stage medians (ms) and, in a process of its
     own, that process's CPU seconds; whether it runs on a thread or in a child."""
-    from smi_console.server.loop_process import ProcessLoop
     from smi_console.server.procinfo import process_cpu_s
 
-    if isinstance(loop, ProcessLoop):
-        stages = {k: round(v["p50_ms"], 3) for k, v in loop.stages.items()}
-        return loop.lost_s, stages, process_cpu_s(loop.pid) if loop.pid else None
-    inner = getattr(loop, "loop", None)  # the control loop behind the adapter
-    if inner is None:
-        return 0.0, {}, None
-    stages = {k: round(v["p50_ms"], 3) for k, v in inner.timer.summary().items()}
-    return inner.lost_s, stages, None
+    stages = {k: round(v["p50_ms"], 3) for k, v in loop.stages.items()}
+    return loop.lost_s, stages, None if loop.pid is None else process_cpu_s(loop.pid)
 
 
 def _measure(console: Any, seconds: float) -> dict[str, float]:

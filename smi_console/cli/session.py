@@ -34,7 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "--model",
         default=None,
         help="foxglove: also play the trajectories through the live loop with this model "
-        "and write its class probabilities and commands per tick (about 6 ms a tick here)",
+        "and write its class probabilities and commands per tick (about 4 ms a tick here)",
     )
     ex.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p

@@ -22,7 +22,6 @@ from __future__ import annotations
 import queue
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,7 +30,7 @@ import numpy as np
 
 from smi_console.classes import CLASS_SLUGS, NO_TOUCH
 from smi_console.errors import ConfigError, SmiError
-from smi_console.skin.frame import FRAME_WIDTH, SIDES
+from smi_console.skin.frame import FRAME_SHAPE, SIDES
 from smi_console.sources.base import FrameSource
 from smi_console.worker import Worker
 
@@ -50,6 +49,7 @@ from .commands import (
 )
 from .force import pseudo_force_vector
 from .frames import twists_in_base
+from .history import FrameRing
 from .ik import DualArmIK, IKConfig
 from .latency import LatencyMeter
 from .mapping import N_COMMANDS, Mapper, MappingConfig
@@ -126,8 +126,7 @@ class TeleopLoop:
         self.safety = SafetyMonitor(cfg.safety)
         self.actuators = RobotActuators(scene.model)
         self._intents: queue.SimpleQueue[Intent] = queue.SimpleQueue()
-        # (frame, which patch delivered) per tick with a good frame
-        self._history: deque[tuple[np.ndarray, tuple[bool, bool]]] = deque(maxlen=cfg.history)
+        self._history = FrameRing(cfg.history)  # ticks with a good frame
         self._worker = Worker("smi-teleop", self.run_realtime)
         self.teleop = cfg.teleop
         self.last_error = ""
@@ -151,15 +150,12 @@ class TeleopLoop:
 
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames, ``(k, 2, 301)`` with ``k <= n``, oldest first."""
-        return self.history_with_validity(n)[0]
+        return self._history.last(n)
 
     def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The last ``n`` frames and ``(k, 2)`` which patch delivered in each (a patch
         that did not repeats its last values there)."""
-        items = list(self._history)[-n:] if n > 0 else []
-        if not items:
-            return np.zeros((0, 2, FRAME_WIDTH), np.float32), np.zeros((0, 2), bool)
-        return np.stack([f for f, _ in items]), np.array([v for _, v in items], bool)
+        return self._history.last_with_validity(n)
 
     def run(self, duration_s: float, realtime: bool = False) -> Snapshot:
         """Tick for ``duration_s`` simulated seconds (as fast as possible unless ``realtime``)."""
@@ -227,7 +223,7 @@ class TeleopLoop:
         self.commands_raw = np.zeros((2, N_COMMANDS))
         self.commands = np.zeros((2, N_COMMANDS))
         self.probs: np.ndarray | None = None
-        self.frames = np.zeros((2, FRAME_WIDTH), np.float32)
+        self.frames = np.zeros(FRAME_SHAPE, np.float32)
         self.frame_ok = False
         self.frame_valid = (False, False)
         self.frame_stamp: float | None = None
@@ -290,7 +286,7 @@ class TeleopLoop:
             self.frame_ok = frames is not None
             if frames is not None:
                 self.frames = frames
-                self._history.append((frames, got.valid))
+                self._history.push(frames, got.valid)
             if got is not None and frames is not None:
                 self.frame_valid = got.valid
                 self.frame_stamp, self.frame_seq = got.stamp, got.seq
@@ -326,14 +322,18 @@ class TeleopLoop:
         moving = np.any(self.commands != 0, axis=1)
         if not moving.any():
             return False
-        stale = t - self._side_seen > self.config.safety.watchdog_timeout_s + 1e-9
-        return self.safety.estopped or bool(np.any(moving & stale))
+        return self.safety.estopped or bool(np.any(moving & ~self._fresh(t)))
+
+    def _fresh(self, t: float) -> np.ndarray:
+        """``(2,)`` whether each patch delivered within the watchdog's timeout."""
+        return t - self._side_seen <= self.config.safety.watchdog_timeout_s + 1e-9
 
     def _command_tick(self, t: float) -> None:
         self.commands_raw = self.mapper.command()
         probs, force = self.mapper.averaged()
-        fresh = t - self._side_seen <= self.config.safety.watchdog_timeout_s + 1e-9
-        gated = self.safety.gate(self.commands_raw, t, probs @ self._no_touch, force, fresh)
+        gated = self.safety.gate(
+            self.commands_raw, t, probs @ self._no_touch, force, self._fresh(t)
+        )
         self.commands = gated if self.teleop else np.zeros_like(gated)
 
     def _actuate(self) -> None:

@@ -133,6 +133,18 @@ class TeleopLoopAdapter:
         return self.loop.snapshot()
 
     @property
+    def lost_s(self) -> float:
+        """Real-time lag the loop dropped after stalls (s)."""
+        return self.loop.lost_s
+
+    @property
+    def stages(self) -> dict[str, dict[str, float]]:
+        """The loop's stage timings (``StageTimer.summary``)."""
+        return self.loop.timer.summary()
+
+    pid: int | None = None  # the loop runs in the server's own process
+
+    @property
     def simulation(self) -> bool:
         """There is physics behind it."""
         return True

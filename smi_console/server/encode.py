@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import base64
 import math
+from dataclasses import asdict
 from typing import Any
 
 import numpy as np
@@ -88,19 +89,10 @@ def source_json(status: SourceStatus | None) -> dict[str, Any] | None:
     }
     s = status.stream
     if s is not None:
-        out["stream"] = {
-            "received": s.received,
-            "lost": s.lost,
-            "duplicated": s.duplicated,
-            "reordered": s.reordered,
-            "late": s.late,
-            "dropped": s.dropped,
-            "malformed": s.malformed,
-            "restarts": s.restarts,
+        out["stream"] = asdict(s) | {
             "rate_hz": [round(r, 1) for r in s.rate_hz],
             "latency_ms": _finite(s.latency_ms, 2),
             "latency_p95_ms": _finite(s.latency_p95_ms, 2),
-            "last_malformed": s.last_malformed,
             "silent_s": _finite(s.silent_s, 3),
         }
     return out

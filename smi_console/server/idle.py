@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
+from smi_console.control.history import FrameRing
 from smi_console.control.safety import SafetyState
 from smi_console.control.snapshot import Snapshot, blank_snapshot
 from smi_console.control.timing import Pacer
-from smi_console.server.history import FrameRing
 from smi_console.server.live import (
     Command,
     EStop,
@@ -30,7 +30,7 @@ from smi_console.server.live import (
     SwapModel,
     Teleop,
 )
-from smi_console.skin.frame import FRAME_WIDTH, RATE_HZ, TRAJECTORY_STEPS
+from smi_console.skin.frame import FRAME_SHAPE, RATE_HZ, TRAJECTORY_STEPS
 from smi_console.sources.base import Injection, SourceStatus
 from smi_console.worker import Worker
 
@@ -108,8 +108,7 @@ class IdleLoop:
 
     def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The last ``n`` frames; no patch delivered any (there are no patches)."""
-        frames = self._ring.last(n)
-        return frames, np.zeros((len(frames), 2), bool)
+        return self._ring.last_with_validity(n)
 
     def _apply(self, cmd: Command, t: float) -> None:
         if isinstance(cmd, EStop):
@@ -131,7 +130,7 @@ class IdleLoop:
     def _run(self, stop: threading.Event) -> None:
         period = 1.0 / RATE_HZ
         seq, t = 0, 0.0
-        frame = np.zeros((2, FRAME_WIDTH), np.float32)
+        frame = np.zeros(FRAME_SHAPE, np.float32)
         frame.setflags(write=False)
         pacer = Pacer(period)
         while not stop.is_set():
@@ -142,7 +141,7 @@ class IdleLoop:
                     break
             if self._injecting is not None and t >= self._inject_until:
                 self._injecting = None
-            self._ring.push(frame)
+            self._ring.push(frame, (False, False))
             seq += 1
             t = seq * period
             self._view = self._snapshot(seq, t)

@@ -25,16 +25,15 @@ import queue
 import signal
 import threading
 import time
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from smi_console.control.history import FrameRing
 from smi_console.control.snapshot import Snapshot
 from smi_console.errors import ModelError, SmiError, SourceError
 from smi_console.server.live import Command, SwapModel
-from smi_console.skin.frame import FRAME_SHAPE
 from smi_console.sources.spec import SourceSpec
 from smi_console.worker import Worker
 
@@ -177,7 +176,7 @@ class ProcessLoop:
             self._proc.join(STOP_TIMEOUT_S)
             _raise(msg[1], msg[2])
         _, self.model, self._snap = msg  # type: tuple[str, mujoco.MjModel, Snapshot]
-        self._history: deque[tuple[np.ndarray, tuple[bool, bool]]] = deque(maxlen=spec.history)
+        self._history = FrameRing(spec.history)
         self._error: str | None = None
         self._ended: str | None = None
         self._stopping = False
@@ -239,7 +238,7 @@ class ProcessLoop:
                 continue
             _, snap, self._error, self.lost_s, self.resets, stages = msg
             if snap.frame_ok:
-                self._history.append((snap.frames, snap.frame_valid))
+                self._history.push(snap.frames, snap.frame_valid)
             if stages is not None:
                 self.stages = stages
             self._snap = snap
@@ -271,11 +270,8 @@ class ProcessLoop:
 
     def history(self, n: int) -> np.ndarray:
         """The last ``n`` skin frames."""
-        return self.history_with_validity(n)[0]
+        return self._history.last(n)
 
     def history_with_validity(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The last ``n`` skin frames and which patch delivered in each."""
-        items = list(self._history)[-n:] if n > 0 else []
-        if not items:
-            return np.zeros((0, *FRAME_SHAPE), np.float32), np.zeros((0, 2), bool)
-        return np.stack([f for f, _ in items]), np.array([v for _, v in items], bool)
+        return self._history.last_with_validity(n)

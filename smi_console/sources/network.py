@@ -43,14 +43,17 @@ _LATENCIES = 200  # playout latencies kept per patch (for the median and p95)
 class UdpConfig:
     """How the network source buffers and checks the stream.
 
+    Every number is an engineering assumption (none comes from a measured patch driver),
+    chosen against the watchdog's 100 ms: together they keep a frame's playout within it.
+
     Attributes:
         playout_delay_s: how long a missing frame is waited for before it is skipped (a
             20 ms jitter reorders 100 Hz frames; 30 ms covers it).
-        max_depth: frames buffered per patch beyond which the oldest are dropped.
+        max_depth: frames buffered per patch beyond which the oldest are dropped (80 ms).
         resync_s: a patch silent this long starts its sequence afresh when it resumes.
         max_jump: a sequence jump larger than this (either way) is a sender restart.
-        restart_back: so is a jump back by more than this (a driver restarted from 0
-            within ``resync_s``; a datagram this late is no reordering).
+        restart_back: so is a jump back by more than this (1 s of frames: a driver
+            restarted from 0 within ``resync_s``; a datagram this late is no reordering).
         drain_every: every this many ticks, frames that waited the whole time (a standing
             queue) are dropped but one, so the latency returns to one frame plus jitter.
         recv_buffer: the socket's receive buffer (bytes).

@@ -70,8 +70,6 @@ class ReplaySource:
         k = self.index
         self.index += 1
         values = self.frames[k]
-        if np.shape(values) != FRAME_SHAPE:  # (cannot happen: checked) keep the type honest
-            return None
         valid = (bool(self.valid[k, 0]), bool(self.valid[k, 1]))
         if not any(valid):
             return None

@@ -7,10 +7,7 @@ Debian's Chromium through Playwright. A screenshot of each step goes to test-art
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import httpx
@@ -18,26 +15,9 @@ import numpy as np
 import pytest
 
 from smi_console.classes import CLASS_SLUGS
+from tests.web.browser import ARTIFACTS, MARKS, browser_page, until
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-]  # fmt: skip
-ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "console"
-
-HAVE_CHROMIUM = shutil.which("chromium") is not None or Path(CHROMIUM).exists()
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        not HAVE_CHROMIUM and not IN_CI,
-        reason="Debian chromium is not installed (apt-get install chromium chromium-driver)",
-    ),
-]
+pytestmark = MARKS
 
 # Filled width (0..1) of class k's bar on a probability canvas, read from its pixels.
 BAR_FILL_JS = """([id, k]) => {
@@ -52,16 +32,6 @@ BAR_FILL_JS = """([id, k]) => {
   return filled / w;
 }"""
 XSS = '<img src=x onerror="window.__xss=1">'
-
-
-def _until(cond: Callable[[], object], timeout: float, what: str) -> object:
-    t0 = time.monotonic()
-    while True:
-        v = cond()
-        if v:
-            return v
-        assert time.monotonic() - t0 < timeout, f"timed out after {timeout} s waiting for {what}"
-        time.sleep(0.2)
 
 
 # animation frames the 3D view's page grants per second, over 2 s
@@ -127,14 +97,14 @@ class Flow:
         state, n0 = self.state, self.state.revs.store
         self.page.select_option("#rec-label", label_select)
         self.page.click("#btn-record")
-        _until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
+        until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
         assert "error" not in state.recording, state.recording
-        _until(lambda: state.revs.store > n0, 30, "the store revision")
+        until(lambda: state.revs.store > n0, 30, "the store revision")
 
     def open(self) -> None:
         self.page.goto(self.console.url)
         self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-        _until(self.last, 30, "the first stream message")
+        until(self.last, 30, "the first stream message")
         src = self.page.get_attribute("#viser", "src")
         assert src.startswith("/viser/?websocket="), src  # through the console's relay
 
@@ -142,21 +112,19 @@ class Flow:
             f = self.page.query_selector("#viser").content_frame()
             return f if f is not None and "/viser/" in f.url else None
 
-        view = _until(frame, 30, "the 3D view's frame")
+        view = until(frame, 30, "the 3D view's frame")
         view.wait_for_selector("canvas", timeout=30_000)  # viser drew its scene
         fps = view.evaluate(FPS_PROBE)  # the page's render loop, behind the cap
         assert 3 < fps <= 1.1 * self.state.config.view_fps, fps
         # one heatmap modality for the page and the 3D view, both ways
         self.page.select_option("#modality", "proximity")
-        _until(lambda: self.state.scene_view.modality == "proximity", 10, "the 3D modality")
+        until(lambda: self.state.scene_view.modality == "proximity", 10, "the 3D modality")
         with httpx.Client(base_url=self.console.url) as c:  # as another tab would
             assert c.put("/api/view", json={"modality": "acceleration"}).status_code == 200
             assert c.put("/api/view", json={"modality": "sound"}).status_code in (400, 404, 422)
-        _until(
-            lambda: self.page.input_value("#modality") == "acceleration", 10, "the page selector"
-        )
+        until(lambda: self.page.input_value("#modality") == "acceleration", 10, "the page selector")
         self.page.select_option("#modality", "force")
-        _until(lambda: self.state.heat_modality == "force", 10, "the modality back")
+        until(lambda: self.state.heat_modality == "force", 10, "the modality back")
         self.poke_a_cell_in_3d(view)
         self.shot("01-open")
         self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
@@ -173,8 +141,8 @@ class Flow:
         assert not self.page.is_visible("#help")
         assert not self.last()["safety"]["estop"]  # Esc closed the help, no e-stop
         self.page.keyboard.press("t")
-        _until(lambda: self.last()["safety"]["teleop"], 10, "teleop to turn on")
-        _until(lambda: badge.inner_text() == "TELEOP ON", 10, "the teleop badge")
+        until(lambda: self.last()["safety"]["teleop"], 10, "teleop to turn on")
+        until(lambda: badge.inner_text() == "TELEOP ON", 10, "the teleop badge")
 
     def poke_a_cell_in_3d(self, view) -> None:
         """Aim the page's 3D camera at a cell of the right patch and click it: the hand
@@ -208,7 +176,7 @@ class Flow:
         def page_aimed() -> list[int]:  # (a list: a client id may be 0)
             return [c for c, p in reports.items() if float(np.linalg.norm(p - aim)) < 0.01]
 
-        aimed = _until(page_aimed, 20, "the page to report the aimed camera")
+        aimed = until(page_aimed, 20, "the page to report the aimed camera")
         cam = clients[aimed[0]].camera  # as the page reports it (OpenCV axes)
         clicks: list[tuple] = []  # what viser got from the page (instance = cell)
         self.console.scene_view._heat["right"].on_click(
@@ -223,7 +191,7 @@ class Flow:
             t_click = loop.snapshot().seq
             at = _click_at(view, cam, pos)
             try:
-                _until(lambda: clicks, 8, "viser to get the click on the right heatmap")
+                until(lambda: clicks, 8, "viser to get the click on the right heatmap")
                 break
             except AssertionError as e:
                 if attempt == 2:
@@ -241,7 +209,7 @@ class Flow:
         assert np.linalg.norm(centres[top] - centres[hit]) < 1.5 * CELL_PITCH_M, (
             f"clicked cell {hit}, the most pressed is {top}: {np.round(load, 2).tolist()}"
         )
-        _until(lambda: self.last()["injecting"] is None, 30, "the poke to end")
+        until(lambda: self.last()["injecting"] is None, 30, "the poke to end")
 
     def wait_pressed(self, t_click: int, clicks: list[tuple]) -> np.ndarray:
         """Peak pad force per right-patch cell since tick ``t_click``, once one is pressed.
@@ -257,7 +225,7 @@ class Flow:
             return [load] if load.max() > 0.1 else []
 
         try:
-            return _until(pressed, 15, "the hand to press the right patch")[0]
+            return until(pressed, 15, "the hand to press the right patch")[0]
         except AssertionError as e:
             v = loop.snapshot()
             raise AssertionError(
@@ -275,7 +243,7 @@ class Flow:
         for _ in range(2):
             page.click("#btn-inject")
             self.record("")  # labelled with the injected motion
-            _until(lambda: self.last()["injecting"] is None, 60, "the hand to park")
+            until(lambda: self.last()["injecting"] is None, 60, "the hand to park")
             self.record("no-touch")
         items = self.state.dataset.list()
         assert len(items) == 8
@@ -289,17 +257,17 @@ class Flow:
         row = f"#traj-table tr[data-id='{tid}'] select.relabel"
         old = ds.get(tid)[1]["label"]
         page.select_option(row, "pull")
-        _until(lambda: ds.get(tid)[1]["label"] == "pull", 30, "the relabel")
+        until(lambda: ds.get(tid)[1]["label"] == "pull", 30, "the relabel")
         ds.edit(tid, add_tags=(XSS,))  # a tag with markup is shown as text, never run
         self.state.revs.store += 1
         cell = f"#traj-table tr[data-id='{tid}'] td.tags"
-        _until(lambda: XSS in page.inner_text(cell), 30, "the tag to show")
+        until(lambda: XSS in page.inner_text(cell), 30, "the tag to show")
         assert page.evaluate(
             "window.__xss === undefined && !document.querySelector('#traj-table img')"
         )
         assert page.locator(f"{cell} button.tag-rm").count() == 1  # the row's only tag
         page.click(f"{cell} button.tag-rm")  # its chip's remove button
-        _until(lambda: XSS not in ds.get(tid)[1]["tags"], 30, "the tag removal")
+        until(lambda: XSS not in ds.get(tid)[1]["tags"], 30, "the tag removal")
         page.click(f"#traj-table tr[data-id='{tid}'] button.play")  # playback with a scrubber
         page.wait_for_selector("#playback:not(.hidden)")
         page.fill("#pb-scrub", "200")
@@ -311,11 +279,11 @@ class Flow:
         page.click("#pb-close")
         page.wait_for_selector(row)
         page.select_option(row, old)
-        _until(lambda: ds.get(tid)[1]["label"] == old, 30, "the relabel back")
+        until(lambda: ds.get(tid)[1]["label"] == old, 30, "the relabel back")
         page.click(f"#traj-table tr[data-id='{tid}'] button.delete")
-        _until(lambda: len(ds.list()) == 7, 30, "the delete")
+        until(lambda: len(ds.list()) == 7, 30, "the delete")
         page.click("#btn-undo")
-        _until(lambda: len(ds.list()) == 8, 30, "the undo")
+        until(lambda: len(ds.list()) == 8, 30, "the undo")
         page.wait_for_selector(f"#traj-table tr[data-id='{tid}']")
         self.shot("05-undone")
 
@@ -342,12 +310,12 @@ class Flow:
         self.job = self.state.jobs.status()
         self.shot("06-trained")
         page.click("#btn-activate-new")
-        _until(lambda: self.last()["model"] == self.job["version"], 30, "the loop to swap models")
+        until(lambda: self.last()["model"] == self.job["version"], 30, "the loop to swap models")
 
     def inject_push(self, shot: str) -> None:
         """The push bar rises and the robot moves (push drives the wheels)."""
         self.page.click("button[data-tab='live']")
-        _until(lambda: self.last()["injecting"] is None, 60, "the hand to be free")
+        until(lambda: self.last()["injecting"] is None, 60, "the hand to be free")
         before = self.last()["targets"]
         k = CLASS_SLUGS.index("push")
 
@@ -370,48 +338,33 @@ class Flow:
         self.page.fill("#inj-duration", "3.75")
         bar0 = max(bar("left"), bar("right"))
         self.page.click("#btn-inject")
-        _until(risen, 30, "the push probability to rise")
-        _until(lambda: max(bar("left"), bar("right")) > 0.5, 10, "the drawn push bar to rise")
+        until(risen, 30, "the push probability to rise")
+        until(lambda: max(bar("left"), bar("right")) > 0.5, 10, "the drawn push bar to rise")
         assert bar0 < 0.5, f"the push bar was already {bar0:.2f} before the injection"
-        _until(moved, 30, "the robot to move")
+        until(moved, 30, "the robot to move")
         self.shot(shot)
-        _until(lambda: self.last()["injecting"] is None, 60, "the injection to end")
+        until(lambda: self.last()["injecting"] is None, 60, "the injection to end")
 
     def estop(self) -> None:
         self.page.click("#btn-estop")
-        _until(lambda: self.last()["safety"]["estop"], 30, "the e-stop to latch")
+        until(lambda: self.last()["safety"]["estop"], 30, "the e-stop to latch")
         time.sleep(0.3)
         assert np.all(np.asarray(self.last()["commands"]) == 0.0)
         assert "latched" in self.page.inner_text("#btn-estop").lower()
         estop = self.page.locator("#pill-estop")
-        _until(lambda: "bad" in estop.get_attribute("class"), 10, "the e-stop badge to turn red")
+        until(lambda: "bad" in estop.get_attribute("class"), 10, "the e-stop badge to turn red")
         assert estop.inner_text().startswith("E-STOP LATCHED")
         self.shot("08-estop")
 
 
 def test_console_flow_in_a_real_browser(console) -> None:
-    assert HAVE_CHROMIUM, f"CI is set but {CHROMIUM} is missing: .ci/run installs it"
-    if IN_CI:
-        from playwright import sync_api  # in CI a missing Playwright fails the test
-    else:
-        sync_api = pytest.importorskip("playwright.sync_api")
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    errors: list[str] = []
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
-            flow = Flow(console, page)
-            flow.open()
-            flow.inject_push("02-inject")  # the model shipped with the package
-            flow.record_dataset()
-            flow.relabel_delete_undo()
-            flow.retrain_and_activate()
-            flow.inject_push("07-inject-new-model")  # the model just trained and activated
-            flow.estop()
-        finally:
-            browser.close()
-    assert not errors, errors
+    with browser_page() as page:
+        flow = Flow(console, page)
+        flow.open()
+        flow.inject_push("02-inject")  # the model shipped with the package
+        flow.record_dataset()
+        flow.relabel_delete_undo()
+        flow.retrain_and_activate()
+        flow.inject_push("07-inject-new-model")  # the model just trained and activated
+        flow.estop()
     print(f"val ACC of the retrained model: {flow.job['metrics']['acc']:.3f}")

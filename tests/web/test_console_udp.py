@@ -15,16 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.web.test_console_e2e import ARGS, ARTIFACTS, CHROMIUM, HAVE_CHROMIUM, IN_CI, _until
+from tests.web.browser import ARTIFACTS, MARKS, browser_page, until
 
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        not HAVE_CHROMIUM and not IN_CI,
-        reason="Debian chromium is not installed (apt-get install chromium chromium-driver)",
-    ),
-]
+pytestmark = MARKS
 
 # pixels of the health map that are not its background
 PAINTED_JS = """() => {
@@ -95,67 +88,50 @@ def _kill_the_driver(page, driver) -> None:
     """The skin's driver dies: the watchdog badge turns red and the source says silent."""
     driver.kill()
     dog = page.locator("#pill-watchdog")
-    _until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
+    until(lambda: "bad" in dog.get_attribute("class"), 20, "the watchdog badge")
     assert dog.inner_text().startswith("WATCHDOG")
     # the source's counters are recounted every 0.1 s: its badge may follow a tick later
-    _until(lambda: "silent" in page.inner_text("#pill-source"), 10, "the source badge")
+    until(lambda: "silent" in page.inner_text("#pill-source"), 10, "the source badge")
     page.screenshot(path=str(ARTIFACTS / "udp-03-watchdog.png"))
 
 
 def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -> None:
-    assert HAVE_CHROMIUM, f"CI is set but {CHROMIUM} is missing: .ci/run installs it"
-    if IN_CI:
-        from playwright import sync_api
-    else:
-        sync_api = pytest.importorskip("playwright.sync_api")
     console, port, driver = udp_console
     state = console.state
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    errors: list[str] = []
-    with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
-            page.goto(console.url)
-            page.wait_for_selector("body[data-ready='1']", timeout=30_000)
-            pill = page.locator("#pill-source")
-            _until(lambda: "Hz" in pill.inner_text(), 20, "the stream's rate in the header")
-            assert f"udp://127.0.0.1:{port}" in pill.inner_text()
-            # no simulated hand on a real skin: the controls say why
-            assert page.is_disabled("#btn-inject") and page.is_disabled("#btn-hold")
-            assert "skin's driver" in page.inner_text("#inject-off")
-            page.screenshot(path=str(ARTIFACTS / "udp-01-open.png"))
-            _check_sizes(page)
-            _check_history_chart(page)
+    with browser_page() as page:
+        page.goto(console.url)
+        page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        pill = page.locator("#pill-source")
+        until(lambda: "Hz" in pill.inner_text(), 20, "the stream's rate in the header")
+        assert f"udp://127.0.0.1:{port}" in pill.inner_text()
+        # no simulated hand on a real skin: the controls say why
+        assert page.is_disabled("#btn-inject") and page.is_disabled("#btn-hold")
+        assert "skin's driver" in page.inner_text("#inject-off")
+        page.screenshot(path=str(ARTIFACTS / "udp-01-open.png"))
+        _check_sizes(page)
+        _check_history_chart(page)
 
-            n0 = state.revs.store
-            page.click("button[data-tab='data']")
-            page.select_option("#rec-label", "pull")
-            page.select_option("#rec-patch", "both")
-            page.click("#btn-record")
-            _until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
-            assert "error" not in state.recording, state.recording
-            _until(lambda: state.revs.store > n0, 30, "the store revision")
-            recs = state.dataset.list()
-            assert len(recs) == 2 and {r["label"] for r in recs} == {"pull"}
-            x, _ = state.dataset.get(recs[0]["id"])
-            assert np.asarray(x).std() > 0  # real frames from the stream, not zeros
+        n0 = state.revs.store
+        page.click("button[data-tab='data']")
+        page.select_option("#rec-label", "pull")
+        page.select_option("#rec-patch", "both")
+        page.click("#btn-record")
+        until(lambda: (state.recording or {}).get("finished"), 60, "the recording")
+        assert "error" not in state.recording, state.recording
+        until(lambda: state.revs.store > n0, 30, "the store revision")
+        recs = state.dataset.list()
+        assert len(recs) == 2 and {r["label"] for r in recs} == {"pull"}
+        x, _ = state.dataset.get(recs[0]["id"])
+        assert np.asarray(x).std() > 0  # real frames from the stream, not zeros
 
-            page.click("button[data-tab='live']")
-            _until(
-                lambda: (
-                    page.get_attribute("#health-panel", "data-verdict") in ("ok", "warn", "bad")
-                ),
-                30,
-                "the health panel's verdict",
-            )
-            assert page.evaluate(PAINTED_JS) > 1000  # cells drawn in their verdict's colour
-            assert "received" in page.inner_text("#health-stream")
-            page.screenshot(path=str(ARTIFACTS / "udp-02-health.png"))
+        page.click("button[data-tab='live']")
+        until(
+            lambda: page.get_attribute("#health-panel", "data-verdict") in ("ok", "warn", "bad"),
+            30,
+            "the health panel's verdict",
+        )
+        assert page.evaluate(PAINTED_JS) > 1000  # cells drawn in their verdict's colour
+        assert "received" in page.inner_text("#health-stream")
+        page.screenshot(path=str(ARTIFACTS / "udp-02-health.png"))
 
-            _kill_the_driver(page, driver)
-        finally:
-            browser.close()
-    assert not errors, errors
+        _kill_the_driver(page, driver)
