@@ -79,7 +79,8 @@ def write_result(out_dir: Path, result: JobResult) -> Path:
     """Write a result atomically (temp file, fsync, rename): a crash leaves no half file."""
     path = result_path(out_dir, result.job)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".json")
+    # not *.json: a kill before the rename must leave nothing that reads as a result
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".partial")
     try:
         with os.fdopen(fd, "w") as fh:
             json.dump(result.to_json(), fh, indent=1)
