@@ -7,6 +7,7 @@ Debian's Chromium through Playwright. A screenshot of each step goes to test-art
 from __future__ import annotations
 
 import json
+import threading
 import time
 from pathlib import Path
 
@@ -80,6 +81,38 @@ def _click_at(view, cam, pos: np.ndarray) -> dict[str, float]:
     return at
 
 
+class _ViewWatch:
+    """What the 3D view shows of a patch, sampled every 20 ms on a thread: the largest
+    change of each cell's colour since the start, and the hand's distance to ``pos``."""
+
+    def __init__(self, scene_view, side: str, pos: np.ndarray) -> None:
+        import mujoco
+
+        self.cells = scene_view._heat[side]
+        body = mujoco.mj_name2id(scene_view.model, mujoco.mjtObj.mjOBJ_BODY, f"{side}_hand")
+        self.hand = scene_view._bodies[body]  # a child of the world: its pose is the world's
+        self.pos = pos
+        self.colour0 = np.asarray(self.cells.batched_colors, int).copy()
+        self.colour = np.zeros(len(self.colour0))
+        self.hand_first = self.hand_min = self._hand()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _hand(self) -> float:
+        return float(np.linalg.norm(np.asarray(self.hand.position) - self.pos))
+
+    def _run(self) -> None:
+        while not self._stop.wait(0.02):
+            change = np.abs(np.asarray(self.cells.batched_colors, int) - self.colour0).max(1)
+            np.maximum(self.colour, change, out=self.colour)
+            self.hand_min = min(self.hand_min, self._hand())
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(1.0)
+
+
 class Flow:
     """The page and the console under test, with one method per step of the flow."""
 
@@ -125,6 +158,7 @@ class Flow:
         until(lambda: self.page.input_value("#modality") == "acceleration", 10, "the page selector")
         self.page.select_option("#modality", "force")
         until(lambda: self.state.heat_modality == "force", 10, "the modality back")
+        self.no_software_notice_over_the_view(view)
         self.poke_a_cell_in_3d(view)
         self.shot("01-open")
         self.page.click("#btn-3d")  # software WebGL takes ~1.7 cores: off for the rest
@@ -143,6 +177,17 @@ class Flow:
         self.page.keyboard.press("t")
         until(lambda: self.last()["safety"]["teleop"], 10, "teleop to turn on")
         until(lambda: badge.inner_text() == "TELEOP ON", 10, "the teleop badge")
+
+    def no_software_notice_over_the_view(self, view) -> None:
+        """Headless Chromium renders WebGL in software: viser's notice about it, which
+        would cover the view, is closed, and the panel's title says it instead."""
+        time.sleep(1.0)  # viser shows its notices once its page has mounted
+        notice = view.get_by_text("Software WebGL rendering detected")
+        assert notice.count() == 0 or not notice.first.is_visible()
+        note = self.page.locator("#viser-note")
+        renderer = self.page.evaluate("document.getElementById('viser-note').title")
+        if "swiftshader" in renderer.lower() or "software" in renderer.lower():
+            assert note.is_visible() and "software WebGL" in note.inner_text(), renderer
 
     def poke_a_cell_in_3d(self, view) -> None:
         """Aim the page's 3D camera at a cell of the right patch and click it: the hand
@@ -183,6 +228,7 @@ class Flow:
             lambda e: clicks.append((e.instance_index, e.ray_origin, e.ray_direction))
         )
         loop = self.state.loop
+        watch = _ViewWatch(self.console.scene_view, "right", pos)
         # Software WebGL may draw the aimed camera a while after the page reports it: a
         # click before that lands elsewhere. Click again, waiting longer, up to 3 times.
         for attempt in range(3):
@@ -205,6 +251,10 @@ class Flow:
 
         load = self.wait_pressed(t_click, clicks)
         self.shot("01c-poke-3d")
+        # the 3D view showed it: the poked cell changed colour, and the hand came to it
+        until(lambda: watch.colour[hit] > 20, 10, "the 3D view's cell to change colour")
+        watch.stop()
+        assert watch.hand_min < 0.15 < watch.hand_first, (watch.hand_first, watch.hand_min)
         top = int(np.argmax(load))
         assert np.linalg.norm(centres[top] - centres[hit]) < 1.5 * CELL_PITCH_M, (
             f"clicked cell {hit}, the most pressed is {top}: {np.round(load, 2).tolist()}"

@@ -1,12 +1,32 @@
-// The page's shared state and the two helpers every panel uses. Panels import this
-// module (never app.js), so the modules form no import circle (tests/web/test_page_source.py).
+// The page's shared state and the small store panels subscribe to. app.js publishes what
+// the server sends ("tick": each stream message; "conn": the stream's state; "rev:store",
+// "rev:models", "rev:job": a revision that changed); each panel (panels/*.js) subscribes
+// to what it shows. Panels import this module, never app.js or each other, so the modules
+// form no import circle (tests/web/test_page_source.py).
 
 const $ = (id) => document.getElementById(id);
 
 export const ui = {
-  meta: null, last: null, heat: null, history: null, hold: false, revs: {}, banners: null,
-  gauges: null, curves: null, jobFetch: 0, injectOff: undefined, modality: null,
+  meta: null, layout: null, status: null, last: null, heat: null, injectOff: undefined, modality: null,
+  playback: false,  // the Data tab plays a stored trajectory on the heatmap
 };
+
+const topics = new Map();
+
+// Call fn(value) on every publish of `topic`; returns the unsubscribe function.
+export function subscribe(topic, fn) {
+  if (!topics.has(topic)) topics.set(topic, new Set());
+  topics.get(topic).add(fn);
+  return () => topics.get(topic).delete(fn);
+}
+
+// Give `value` to every subscriber of `topic`; one failing panel does not stop the others.
+export function publish(topic, value) {
+  if (topic === "tick") ui.last = value;
+  for (const fn of topics.get(topic) || []) {
+    try { fn(value); } catch (e) { console.error(`panel failed on ${topic}:`, e); }
+  }
+}
 
 export function toast(msg, bad = false) {
   const el = $("inject-state");

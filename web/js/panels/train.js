@@ -1,12 +1,12 @@
-// Retrain: start/cancel, progress and curves, comparison with the current model, model list.
-import { get, post } from "./api.js";
-import { act, ui } from "./store.js";
-import { el, fill } from "./dom.js";
-import { TrainCurves } from "./charts.js";
-import { color } from "./draw.js";
+// The Train tab: retrain: start/cancel, progress and curves, comparison with the current model, model list.
+import { get, post } from "../api.js";
+import { act, subscribe, ui } from "../store.js";
+import { el, fill } from "../dom.js";
+import { TrainCurves } from "../charts.js";
+import { color } from "../draw.js";
 
 const $ = (id) => document.getElementById(id);
-let shownResult = null;
+let shownResult = null, curves = null, jobFetch = 0;
 
 function pct(v) { return v == null ? "—" : (100 * v).toFixed(1) + "%"; }
 
@@ -69,15 +69,15 @@ function eta(job, epochs) {
   return ` · about ${s < 90 ? Math.round(s) + " s" : Math.round(s / 60) + " min"} left`;
 }
 
-export function onJob(job) {
+function onJob(job) {
   if (!job) return;
   const h = job.history || [];
   const epochs = job.epochs || 1;
   $("tr-progress").max = epochs; $("tr-progress").value = job.state === "done" ? epochs : job.epoch || 0;
   $("tr-state").textContent = `${job.state}${job.version ? " " + job.version : ""} · epoch ${job.epoch || 0}/${epochs}` + eta(job, epochs) + (job.error ? " · " + job.error.split("\n")[0] : "") + (job.waiting ? " · " + job.waiting : "");
   $("tr-state").dataset.state = job.state;
-  if (!ui.curves) ui.curves = new TrainCurves($("tr-curves-box"), $("tr-curves"));
-  ui.curves.set(h);
+  if (!curves) curves = new TrainCurves($("tr-curves-box"), $("tr-curves"));
+  curves.set(h);
   if (job.state === "done" && shownResult !== job.version) { shownResult = job.version; renderResult(job); }
 }
 
@@ -89,7 +89,7 @@ function modelRow(v, active) {
     el("td", {}, v.note), el("td", {}, on ? null : el("button", { class: "activate" }, "activate")));
 }
 
-export async function onModelsRev() {
+async function onModelsRev() {
   let m;
   try { m = await get("/api/models"); } catch (e) { fill($("model-table"), el("tr", {}, el("td", {}, e.message))); return; }
   const head = el("tr", {}, ["version", "val ACC", "data hash", "date", "note", ""].map((h) => el("th", {}, h)));
@@ -104,6 +104,11 @@ export function initTrain() {
     if (!ev.target.classList.contains("activate")) return;
     const v = ev.target.closest("tr").dataset.version;
     act(() => post(`/api/models/${v}/activate`), `activated ${v}`);
+  });
+  subscribe("rev:models", onModelsRev);
+  subscribe("rev:job", () => {  // the stream carries a summary; curves and results come from /api/train
+    const n = ++jobFetch;
+    get("/api/train").then((j) => { if (n === jobFetch) onJob(j); }).catch(() => {});
   });
   onModelsRev();
   get("/api/train").then(onJob).catch(() => { $("tr-state").textContent = "training not available"; });

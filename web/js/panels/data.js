@@ -1,11 +1,11 @@
-// Labelling: record, "that was wrong", trajectory list, playback, relabel/tag/delete/undo, counts.
-import { api, decodeFrames, del, get, patch, post } from "./api.js";
-import { act, toast, ui } from "./store.js";
-import { el, fill as fillNode } from "./dom.js";
-import { drawCounts } from "./draw.js";
+// The Data tab: record, "that was wrong", trajectory list, playback, relabel/tag/delete/undo, counts.
+import { api, decodeFrames, del, get, patch, post } from "../api.js";
+import { act, subscribe, ui } from "../store.js";
+import { el, fill as fillNode } from "../dom.js";
+import { drawCounts } from "../draw.js";
 
 const $ = (id) => document.getElementById(id);
-export const playback = { active: false, frames: null, steps: 0, side: "right", timer: null };
+const playback = { frames: null, steps: 0, side: "right", timer: null };  // ui.playback: it has the heatmap
 
 function fill(sel, items, labels) {
   items.forEach((v, i) => {
@@ -36,7 +36,7 @@ function trajectoryRow(r) {
       el("button", { class: "tag-add" }, "+tag"), " ", el("button", { class: "delete" }, "delete")));
 }
 
-export async function refreshList() {
+async function refreshList() {
   let data;
   try { data = await get("/api/trajectories?" + filters()); }
   catch (e) { $("traj-total").textContent = e.message; return; }
@@ -55,7 +55,7 @@ async function refreshCounts() {
   } catch (e) { fillNode($("suggestions"), el("li", { class: "muted" }, e.message)); }
 }
 
-export function onStoreRev() { refreshList(); refreshCounts(); }
+function onStoreRev() { refreshList(); refreshCounts(); }
 
 function drawPlayback() {
   const i = +$("pb-scrub").value, W = 301;
@@ -70,14 +70,15 @@ function drawPlayback() {
 async function startPlayback(id) {
   const t = await act(() => get(`/api/trajectories/${id}`));
   if (!t) return;
-  Object.assign(playback, { active: true, frames: decodeFrames(t.frames), steps: t.steps, side: t.record.side, id, label: t.record.label });
+  ui.playback = true;
+  Object.assign(playback, { frames: decodeFrames(t.frames), steps: t.steps, side: t.record.side, id, label: t.record.label });
   $("pb-scrub").max = t.steps - 1; $("pb-scrub").value = 0;
   $("playback").classList.remove("hidden"); $("heat-mode").textContent = "playback";
   drawPlayback();
 }
 
 function stopPlayback() {
-  clearInterval(playback.timer); playback.timer = null; playback.active = false;
+  clearInterval(playback.timer); playback.timer = null; ui.playback = false;
   $("playback").classList.add("hidden"); $("heat-mode").textContent = "live";
 }
 
@@ -123,6 +124,14 @@ export function initData() {
     await act(() => api("POST", "/api/import", f), (r) => `imported ${JSON.stringify(r.imported)}`);
     $("import-file").value = "";
   };
+  subscribe("rev:store", onStoreRev);
+  subscribe("tick", renderRecording);
   onStoreRev();
-  void toast;
+}
+
+// The recording's progress (from the stream).
+function renderRecording(m) {
+  const rec = m.recording;
+  $("rec-progress").value = rec && !rec.finished ? rec.done : 0;
+  $("rec-state").textContent = rec ? (rec.finished ? (rec.error ? "recording failed: " + rec.error : `recorded ${rec.label} (ids ${(rec.ids || []).join(", ")})`) : `recording ${rec.label}… ${rec.done}/${rec.steps}`) : "";
 }

@@ -1,8 +1,9 @@
 // The skin-health panel: each cell coloured by its verdict on the patch layout, the
 // first problems, and a network stream's counters. Polls /api/health (cached 1 s there).
-import { get } from "./api.js";
-import { Heatmap, paintCells } from "./draw.js";
-import { el, fill } from "./dom.js";
+import { get } from "../api.js";
+import { Heatmap, paintCells } from "../draw.js";
+import { el, fill } from "../dom.js";
+import { ui } from "../store.js";
 
 const $ = (id) => document.getElementById(id);
 const FILL = { ok: "#1e7a4a", warn: "#c9961a", bad: "#e5484d" };
@@ -41,8 +42,8 @@ async function poll() {
   finally { state.busy = false; }
 }
 
-export function initHealth(layout) {
-  state.map = new Heatmap($("health-map"), layout);
+export function initHealth() {
+  state.map = new Heatmap($("health-map"), ui.layout);
   paintCells(state.map, null);
   $("health-map").addEventListener("mousemove", (ev) => { $("health-map").title = cellAt(ev) || ""; });
   poll();
