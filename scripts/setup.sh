@@ -30,5 +30,11 @@ fi
 .venv/bin/python -m pip install -q $target
 if [ "$dev" = 1 ]; then
   .venv/bin/python -m pip install -q "pytest>=8" "ruff>=0.6" "httpx>=0.27" "playwright>=1.45" "ray>=2.30,<3" "schemathesis>=4.3,<5"
+  # The episodes' LeRobot export (pyarrow, pandas) and LeRobot's own loader for its test
+  # (docs/episodes.md): what lerobot 0.4.4's dataset module imports, in lerobot's ranges;
+  # lerobot itself without its pins (torch < 2.11 would replace ours) into a folder of its
+  # own that the tests add to sys.path, so the venv's torch and `pip check` stay as they are.
+  .venv/bin/python -m pip install -q "pyarrow>=15" "pandas>=2" "datasets>=4,<5" "huggingface-hub>=0.34.2,<0.36" "accelerate>=1.10,<2" "av>=15,<16"
+  .venv/bin/python -m pip install -q --no-deps --upgrade --target .venv/lerobot "lerobot==0.4.4"
 fi
 echo "installed: $(.venv/bin/smi-console --version)"

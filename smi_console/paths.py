@@ -27,3 +27,8 @@ def web_dir() -> Path:
 def default_home() -> Path:
     """Per-user working folder for datasets and models created on first use."""
     return Path.home() / ".smi-console"
+
+
+def default_model_dir() -> Path:
+    """The classifier shipped with the package (``smi_console/default_model``)."""
+    return _PKG / "default_model"

@@ -109,12 +109,12 @@
                       <geom class="visual" type="cylinder" size="0.032 0.02" zaxis="1 0 0" pos="0.01 0 0" rgba="0.8 0.15 0.1 1"/>
                       <geom class="visual" type="box" size="0.02 0.055 0.025" pos="0.05 0 0" rgba="0.2 0.2 0.22 1"/>
                       <site name="right_ee" pos="0.13 0 0" size="0.01" rgba="0 0.8 1 1" group="4"/>
-                      <body name="right_finger_a" pos="0.1 0.005 0" gravcomp="1">
+                      <body name="right_finger_a" pos="0.1 0 0" gravcomp="1">
                         <inertial pos="0.02 0.005 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
                         <joint name="right_gripper_joint" axis="0 1 0" class="finger"/>
                         <geom class="collision" type="box" size="0.035 0.005 0.015" pos="0.02 0.005 0" friction="1.0 0.005 0.0001" rgba="0.3 0.3 0.3 1"/>
                       </body>
-                      <body name="right_finger_b" pos="0.1 -0.005 0" gravcomp="1">
+                      <body name="right_finger_b" pos="0.1 0 0" gravcomp="1">
                         <inertial pos="0.02 -0.005 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
                         <joint name="right_finger_b_joint" axis="0 -1 0" class="finger"/>
                         <geom class="collision" type="box" size="0.035 0.005 0.015" pos="0.02 -0.005 0" friction="1.0 0.005 0.0001" rgba="0.3 0.3 0.3 1"/>
@@ -155,12 +155,12 @@
                       <geom class="visual" type="cylinder" size="0.032 0.02" zaxis="1 0 0" pos="0.01 0 0" rgba="0.8 0.15 0.1 1"/>
                       <geom class="visual" type="box" size="0.02 0.055 0.025" pos="0.05 0 0" rgba="0.2 0.2 0.22 1"/>
                       <site name="left_ee" pos="0.13 0 0" size="0.01" rgba="0 0.8 1 1" group="4"/>
-                      <body name="left_finger_a" pos="0.1 0.005 0" gravcomp="1">
+                      <body name="left_finger_a" pos="0.1 0 0" gravcomp="1">
                         <inertial pos="0.02 0.005 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
                         <joint name="left_gripper_joint" axis="0 1 0" class="finger"/>
                         <geom class="collision" type="box" size="0.035 0.005 0.015" pos="0.02 0.005 0" friction="1.0 0.005 0.0001" rgba="0.3 0.3 0.3 1"/>
                       </body>
-                      <body name="left_finger_b" pos="0.1 -0.005 0" gravcomp="1">
+                      <body name="left_finger_b" pos="0.1 0 0" gravcomp="1">
                         <inertial pos="0.02 -0.005 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
                         <joint name="left_finger_b_joint" axis="0 -1 0" class="finger"/>
                         <geom class="collision" type="box" size="0.035 0.005 0.015" pos="0.02 -0.005 0" friction="1.0 0.005 0.0001" rgba="0.3 0.3 0.3 1"/>

@@ -1,7 +1,8 @@
 """``smi-console bench CONCERN``: one benchmark per concern, each beside its baseline.
 
-A concern is a module ``smi_console.bench.<concern>`` with ``add_arguments(parser)`` and
-``run(args) -> dict``; the dict is printed as a table (or JSON with ``--json``).
+A concern is a module ``smi_console.bench.<concern>`` (a ``-`` in the concern is ``_`` in
+the module's name) with ``add_arguments(parser)`` and ``run(args) -> dict``; the dict is
+printed as a table (or JSON with ``--json``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ CONCERNS: dict[str, str] = {
     "kills": "kill -9 during generate, a console record and a retrain; nothing lost",
     "source": "the live loop on the UDP source: a clean stream vs loss and jitter, and the "
     "stop time after the driver is killed",
+    "self-motion": "spurious commands per minute on untouched patches while the robot moves "
+    "on a script, beside the robot standing still",
 }
 
 
@@ -36,9 +39,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
             "--quick", action="store_true", help="a short run (seconds) to check the plumbing"
         )
         try:
-            mod = importlib.import_module(f"smi_console.bench.{name}")
+            mod = importlib.import_module(_module(name))
         except ModuleNotFoundError as exc:
-            if exc.name != f"smi_console.bench.{name}":
+            if exc.name != _module(name):
                 raise
             bp.set_defaults(_bench=None)
             continue
@@ -75,9 +78,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _module(name: str) -> str:
+    return f"smi_console.bench.{name.replace('-', '_')}"
+
+
 def _available(name: str) -> bool:
     try:
-        importlib.import_module(f"smi_console.bench.{name}")
+        importlib.import_module(_module(name))
     except ModuleNotFoundError:
         return False
     return True

@@ -58,6 +58,7 @@ from .snapshot import Snapshot, compose, frozen
 from .timing import Clock, Pacer, StageTimer, raise_thread_priority
 
 FRAME_S = 0.01
+Drive = Callable[[float], np.ndarray]  # loop time (s) -> (2, 8) commands the robot obeys
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,9 @@ class TeleopLoop:
         classifier: a streaming classifier, or ``None`` (then nothing moves).
         config: rates, gains and limits.
         model_name: shown in snapshots.
+        drive: if given, the robot obeys ``drive(t)`` (``(2, 8)`` commands, rows left,
+            right) instead of the skin's commands, which are still computed, gated and
+            published (benches of the robot's own motion; it bypasses the safety layer).
     """
 
     def __init__(
@@ -117,8 +121,11 @@ class TeleopLoop:
         classifier: Classifier | None = None,
         config: LoopConfig | None = None,
         model_name: str | None = None,
+        *,
+        drive: Drive | None = None,
     ) -> None:
         self.config = cfg = config or LoopConfig()
+        self.drive = drive
         self.scene = scene
         self.source = source
         self.sides = SIDES
@@ -338,10 +345,11 @@ class TeleopLoop:
 
     def _actuate(self) -> None:
         dt = FRAME_S * self.config.ik_every
-        twists = twists_in_base(self.commands, self.sides)
+        commands = self.commands if self.drive is None else self.drive(self.scene.time)
+        twists = twists_in_base(commands, self.sides)
         self._ik_result = self.ik.step(twists, dt)
         self.timer.add("ik_solve", self._ik_result.solve_s)  # wall time of the QP step alone
-        self.actuators.apply(self.scene.data, self._ik_result.q, self.commands, dt)
+        self.actuators.apply(self.scene.data, self._ik_result.q, commands, dt)
 
     def _latency(self, t: float) -> None:
         known = self._contact  # the source's true contact force, where it knows it

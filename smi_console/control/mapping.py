@@ -3,7 +3,7 @@
 Each patch operates its own side of the robot. For command ``i`` with the class pair
 ``(c_i+, c_i-)``::
 
-    a_i = k_i * min(F_t, F_max_i) * (p(c_i+) - p(c_i-))
+    a_i = k_i(+/-) * min(F_t, F_max_i) * (p(c_i+) - p(c_i-))
 
 where ``p`` is the classifier output averaged over the last ``window`` 100 Hz steps with
 equal weights, and ``F_t`` the magnitude of the patch's pseudo-force averaged over the same
@@ -11,9 +11,16 @@ steps. ``F_max_i`` (``force_cap``, optional, default none) is the top of the for
 of the motions that drive command ``i``, for which its gain ``k_i`` is calibrated: a
 harder press speeds that command no further, and a motion of another, harder kind (a
 push, F_t ~ 20 N) cannot turn the classifier's residual probability of a lighter one (a
-grab, 6-14 N; measured F_t in ``mapping.toml``) into a full-speed command. A per-command
-deadzone and saturation follow. Commands are produced at ``rate_hz`` (20 Hz by default:
-one command per 5 frames).
+grab, 6-14 N; measured F_t in ``mapping.toml``) into a full-speed command. ``k_i`` may
+differ per direction (``gain_negative``, optional, default ``gain``): ``k_i+`` where the
+difference is positive, ``k_i-`` where it is negative, so a pair of classes whose motions
+load the patch with very different forces (the wheel's push, F_t ~ 20 N, and pull,
+~ 2.5 N) gives the same command (before the deadzone) for the same probability at each
+one's own force. A per-command deadzone and saturation follow; the deadzone may differ
+per direction too (``deadzone_negative``, default ``deadzone``): scaled with the gain, it
+keeps the same ``F_t * (p(c_i+) - p(c_i-))`` inside it in both directions, so the larger
+gain does not lift an untouched patch's residual (F_t ~ 0.2 N) out of it. Commands are
+produced at ``rate_hz`` (20 Hz by default: one command per 5 frames).
 
 The gains, deadzones, saturations and the class-to-command table live in
 ``mapping.toml`` beside this module (documented there); :meth:`MappingConfig.load` reads it
@@ -51,8 +58,14 @@ class MappingConfig:
         deadzone_mode: ``shift`` (continuous, reduced by the deadzone) or ``cut``.
         positive: per command, the class slug that drives it positive.
         negative: per command, the class slug that drives it negative.
-        gains: per command ``k_i`` (command unit per newton).
-        deadzones: per command, magnitudes at or below this become 0 (command unit).
+        gains: per command ``k_i`` (command unit per newton); with ``gains_negative``, the
+            gain of the positive direction (``p(c_i+) > p(c_i-)``).
+        gains_negative: per command, the gain where ``p(c_i-) > p(c_i+)`` (command unit per
+            newton); empty = ``gains`` (one gain per command, as in eq. 10).
+        deadzones: per command, magnitudes at or below this become 0 (command unit); with
+            ``deadzones_negative``, those of the positive direction.
+        deadzones_negative: per command, the deadzone of negative commands (command unit);
+            empty = ``deadzones``.
         saturations: per command, the largest magnitude sent (command unit).
         force_caps: per command, ``F_max_i`` in newtons (``inf``: no cap); empty = none.
     """
@@ -63,7 +76,9 @@ class MappingConfig:
     positive: tuple[str, ...] = ()
     negative: tuple[str, ...] = ()
     gains: tuple[float, ...] = ()
+    gains_negative: tuple[float, ...] = ()
     deadzones: tuple[float, ...] = ()
+    deadzones_negative: tuple[float, ...] = ()
     saturations: tuple[float, ...] = ()
     force_caps: tuple[float, ...] = ()
 
@@ -78,13 +93,9 @@ class MappingConfig:
                 raise ConfigError(
                     f"{name}: need one entry per command {COMMAND_NAMES}, got {len(getattr(self, name))}"
                 )
-        if self.force_caps and len(self.force_caps) != N_COMMANDS:
-            raise ConfigError(
-                f"force_caps: need one entry per command {COMMAND_NAMES} (or none), got "
-                f"{len(self.force_caps)}"
-            )
-        if any(not c > 0 for c in self.force_caps):
-            raise ConfigError(f"force_caps must be > 0 N (inf: none), got {self.force_caps}")
+        _check_optional("force_caps", self.force_caps, lambda c: c > 0, "> 0 N (inf: none)")
+        _check_optional("gains_negative", self.gains_negative, lambda g: g >= 0, ">= 0")
+        _check_optional("deadzones_negative", self.deadzones_negative, lambda d: d >= 0, ">= 0")
         for slug in self.positive + self.negative:
             class_index(slug)
         for i, n in enumerate(COMMAND_NAMES):
@@ -134,7 +145,11 @@ class MappingConfig:
             positive=tuple(str(r["positive"]) for r in rows),
             negative=tuple(str(r["negative"]) for r in rows),
             gains=tuple(float(r["gain"]) for r in rows),
+            gains_negative=tuple(float(r.get("gain_negative", r["gain"])) for r in rows),
             deadzones=tuple(float(r.get("deadzone", 0.0)) for r in rows),
+            deadzones_negative=tuple(
+                float(r.get("deadzone_negative", r.get("deadzone", 0.0))) for r in rows
+            ),
             saturations=tuple(float(r["saturation"]) for r in rows),
             force_caps=tuple(float(r.get("force_cap", np.inf)) for r in rows),
         )
@@ -143,6 +158,26 @@ class MappingConfig:
     def caps(self) -> np.ndarray:
         """``(8,)`` force caps in newtons (``inf`` where none)."""
         return np.asarray(self.force_caps) if self.force_caps else np.full(N_COMMANDS, np.inf)
+
+    @property
+    def negative_gains(self) -> np.ndarray:
+        """``(8,)`` gains where the probability difference is negative (``k_i-``)."""
+        return np.asarray(self.gains_negative or self.gains)
+
+    @property
+    def negative_deadzones(self) -> np.ndarray:
+        """``(8,)`` deadzones of negative commands."""
+        return np.asarray(self.deadzones_negative or self.deadzones)
+
+
+def _check_optional(name: str, vals: tuple[float, ...], ok, what: str) -> None:
+    """An optional per-command tuple: empty, or one entry per command, each ``ok``."""
+    if vals and len(vals) != N_COMMANDS:
+        raise ConfigError(
+            f"{name}: need one entry per command {COMMAND_NAMES} (or none), got {len(vals)}"
+        )
+    if any(not ok(v) for v in vals):
+        raise ConfigError(f"{name} must be {what}, got {vals}")
 
 
 def pair_matrix(config: MappingConfig, classes: tuple[str, ...] = CLASS_SLUGS) -> np.ndarray:
@@ -155,8 +190,9 @@ def pair_matrix(config: MappingConfig, classes: tuple[str, ...] = CLASS_SLUGS) -
 
 
 def shape_commands(raw: np.ndarray, config: MappingConfig) -> np.ndarray:
-    """Apply the per-command deadzone and saturation to ``raw`` (..., 8)."""
-    dz = np.asarray(config.deadzones)
+    """Apply the per-command (and per-direction) deadzone and saturation to ``raw`` (..., 8)."""
+    raw = np.asarray(raw, dtype=np.float64)
+    dz = np.where(raw < 0, config.negative_deadzones, np.asarray(config.deadzones))
     sat = np.asarray(config.saturations)
     mag = np.abs(raw)
     if config.deadzone_mode == "shift":
@@ -195,10 +231,11 @@ def map_command(
 
 
 def _commands(diff: np.ndarray, force_n: float, config: MappingConfig) -> np.ndarray:
-    """Eq. 9 with the force caps, then deadzone and saturation: ``(8,)`` commands from the
-    probability differences ``diff`` and ``|F_t|``."""
+    """Eq. 9 with the force caps and the per-direction gains, then deadzone and saturation:
+    ``(8,)`` commands from the probability differences ``diff`` and ``|F_t|``."""
     force = np.minimum(max(float(force_n), 0.0), config.caps)
-    return shape_commands(np.asarray(config.gains) * force * diff, config)
+    gain = np.where(diff < 0, config.negative_gains, np.asarray(config.gains))
+    return shape_commands(gain * force * diff, config)
 
 
 class Mapper:

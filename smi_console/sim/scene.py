@@ -2,9 +2,10 @@
 
 ``build_spec`` returns the *uncompiled* :class:`mujoco.MjSpec` so other modules can attach
 bodies (the operator hand) before compiling; :class:`Scene` compiles it and owns
-``model``/``data``. Every physics step feeds the patch readouts; every
-:meth:`Scene.step_frame` advances 10 ms and returns the 100 Hz frame of each patch.
-MuJoCo resets a diverging simulation silently and only counts a warning, so
+``model``/``data``. ``SceneConfig(kind="robot", task=...)`` picks a task scene of the
+paper's demonstrations (:mod:`smi_console.sim.task_scenes`). Every physics step feeds the
+patch readouts; every :meth:`Scene.step_frame` advances 10 ms and returns the 100 Hz frame
+of each patch. MuJoCo resets a diverging simulation silently and only counts a warning, so
 :meth:`Scene.step` checks the warning counters and raises :class:`SimulationError`.
 """
 
@@ -31,6 +32,7 @@ from smi_console.sim.mounting import (
 )
 from smi_console.sim.readout import SkinReadout
 from smi_console.sim.supports import SUPPORTS, apply_support, settle_supports, support_config
+from smi_console.sim.task_scenes import TASKS, TaskName
 from smi_console.skin.firmware import FirmwareConfig
 from smi_console.skin.frame import RATE_HZ, SIDES, Side
 
@@ -54,9 +56,18 @@ class SceneConfig:
     # "as-built": each patch a few mm/degrees off its design, drawn from the robot's
     # firmware.device_seed (smi_console.sim.mounting); "ideal": exactly as designed.
     mounting: MountingName = "as-built"
+    # robot only: the objects of one of the paper's demonstrations (scene_<task>.xml,
+    # smi_console.sim.task_scenes); "none": the robot on its floor (scene.xml)
+    task: TaskName = "none"
 
     def __post_init__(self) -> None:
         check_choice("scene kind", self.kind, SCENE_KINDS)
+        check_choice("task", self.task, TASKS)
+        if self.task != "none" and self.kind != "robot":
+            raise ConfigError(
+                f"task {self.task!r} is a robot scene: use SceneConfig(kind='robot', "
+                f"task={self.task!r}), or task='none' for the bench"
+            )
         check_choice("support", self.support, SUPPORTS)
         check_choice("patch side", self.side, SIDES)
         check_choice("mounting", self.mounting, MOUNTINGS)
@@ -76,7 +87,7 @@ def scene_file(config: SceneConfig) -> Path:
     """The MJCF file a scene is loaded from."""
     root = robot_assets_dir() / "smi_robot"
     if config.kind == "robot":
-        return root / "scene.xml"
+        return root / ("scene.xml" if config.task == "none" else f"scene_{config.task}.xml")
     return root / ("bench.xml" if config.side == "right" else "bench_left.xml")
 
 
@@ -96,7 +107,32 @@ def build_spec(config: SceneConfig = SceneConfig()) -> mujoco.MjSpec:  # noqa: B
     for side in spec_sides(spec):
         apply_support(spec, side, config.support)
         apply_mounting(spec, side, mounting_for(config.mounting, side, config.firmware.device_seed))
+    if config.task != "none":
+        _complete_keys(spec)
     return spec
+
+
+def _complete_keys(spec: mujoco.MjSpec) -> None:
+    """Write every keyframe out to the scene's full size.
+
+    A task scene's objects come after the robot, whose ``home`` key covers the robot only;
+    MuJoCo fills the rest with ``qpos0`` (the objects as the file places them). Bodies
+    attached later (the operator hands) append to the keys, so the keys must be full first.
+
+    Raises:
+        SimulationError: the spec does not compile.
+    """
+    try:
+        model = spec.compile()
+    except Exception as exc:
+        raise SimulationError(f"scene does not compile: {exc}") from exc
+    for k, key in enumerate(spec.keys):
+        key.qpos = model.key_qpos[k].copy()
+        key.qvel = model.key_qvel[k].copy()
+        key.act = model.key_act[k].copy()
+        key.ctrl = model.key_ctrl[k].copy()
+        key.mpos = model.key_mpos[k].copy()
+        key.mquat = model.key_mquat[k].copy()
 
 
 def spec_sides(spec: mujoco.MjSpec) -> tuple[Side, ...]:

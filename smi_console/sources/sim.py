@@ -1,8 +1,9 @@
 """The simulated patches as a frame source: two operator hands perform motions live.
 
-:func:`build_teleop_scene` builds the robot scene with one hand per patch (a right hand
-for the right patch, its mirror image for the left), and :class:`SimSource` plays
-injected motions with them, one 10 ms frame at a time, while the robot drives around.
+:func:`build_teleop_scene` builds the robot scene (or a task scene of the paper's
+demonstrations) with one hand per patch (a right hand for the right patch, its mirror
+image for the left), and :class:`SimSource` plays injected motions with them, one 10 ms
+frame at a time, while the robot drives around.
 Each injection is a :class:`~smi_console.sim.performance.Performance`, the generator's
 own: the same program, tremor and force loop, mirrored for the left patch by the same
 :func:`~smi_console.sim.performance.to_world`. Only the patch frame differs: the patch's
@@ -44,17 +45,35 @@ def hand_name(side: Side) -> str:
     return f"{side}_hand"
 
 
-def build_robot_scene(support: str = "elastomer", seed: int = 0) -> Scene:
-    """The robot scene without operator hands (for sources other than the simulation)."""
-    config = SceneConfig(kind="robot", support=support, seed=seed)  # type: ignore[arg-type]
+def build_robot_scene(support: str = "elastomer", seed: int = 0, task: str = "none") -> Scene:
+    """The robot scene without operator hands (for sources other than the simulation).
+
+    Args:
+        support: the patches' support.
+        seed: sensor-noise seed.
+        task: "none", or the demonstration whose objects the scene holds ("coffee", "box",
+            "cart"; :mod:`smi_console.sim.task_scenes`).
+    """
+    config = SceneConfig(kind="robot", support=support, seed=seed, task=task)  # type: ignore[arg-type]
     return Scene(config, build_spec(config))
 
 
 def build_teleop_scene(
-    support: str = "elastomer", hand: HandProfile | None = None, seed: int = 0
+    support: str = "elastomer",
+    hand: HandProfile | None = None,
+    seed: int = 0,
+    task: str = "none",
 ) -> Scene:
-    """The robot scene with one operator hand per patch (compiled)."""
-    config = SceneConfig(kind="robot", support=support, seed=seed)  # type: ignore[arg-type]
+    """The robot scene with one operator hand per patch (compiled).
+
+    Args:
+        support: the patches' support.
+        hand: the operator hands' sizes and gains.
+        seed: sensor-noise seed.
+        task: "none", or the demonstration whose objects the scene holds ("coffee", "box",
+            "cart"; :mod:`smi_console.sim.task_scenes`).
+    """
+    config = SceneConfig(kind="robot", support=support, seed=seed, task=task)  # type: ignore[arg-type]
     spec = build_spec(config)
     for side in SIDES:
         attach_hand(spec, hand or HandProfile(), mirror=side == "left", name=hand_name(side))

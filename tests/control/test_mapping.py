@@ -36,8 +36,9 @@ def test_each_positive_class_drives_its_command_positive_and_the_negative_one_ne
     up = map_command(onehot(CFG.positive[i]), f, "right", CFG)
     down = map_command(onehot(CFG.negative[i]), f, "right", CFG)
     expected = min(CFG.gains[i] * f - CFG.deadzones[i], CFG.saturations[i])
+    below = min(CFG.negative_gains[i] * f - CFG.negative_deadzones[i], CFG.saturations[i])
     assert up[i] == pytest.approx(expected)
-    assert down[i] == pytest.approx(-expected)
+    assert down[i] == pytest.approx(-below)
     others = np.delete(np.arange(8), i)
     assert np.all(up[others] == 0) and np.all(down[others] == 0)
 
@@ -75,6 +76,84 @@ def test_the_force_cap_limits_what_another_motions_force_can_drive():
         MappingConfig(**{**CFG.__dict__, "force_caps": (1.0,) * 7})
     with pytest.raises(ConfigError, match="force_caps"):
         MappingConfig(**{**CFG.__dict__, "force_caps": (0.0,) * 8})
+
+
+WHEEL = COMMAND_NAMES.index("wheel")
+# The wheel's per-direction values that even the pull out with the push (docs/teleop.md):
+# the pull's gain is the push's times about the ratio of their forces (~21 N / ~2.5 N,
+# measured), its deadzone scaled with it.
+CART_GAINS = tuple(8.0 if i == WHEEL else g for i, g in enumerate(CFG.gains))
+CART_DEADZONES = tuple(2.4 if i == WHEEL else d for i, d in enumerate(CFG.deadzones))
+
+
+def cart() -> MappingConfig:
+    return MappingConfig(
+        **{**CFG.__dict__, "gains_negative": CART_GAINS, "deadzones_negative": CART_DEADZONES}
+    )
+
+
+def test_a_gain_and_a_deadzone_per_direction():
+    two = cart()
+    # eq. 9 with k- where p(pull) > p(push), k+ where p(push) > p(pull); shift deadzone
+    pull = 0.6 * onehot("pull") + 0.1 * onehot("push")
+    push = 0.6 * onehot("push") + 0.1 * onehot("pull")
+    assert map_command(pull, 0.8, "right", two)[WHEEL] == pytest.approx(-(8.0 * 0.8 * 0.5 - 2.4))
+    assert map_command(push, 0.8, "right", two)[WHEEL] == pytest.approx(1.0 * 0.8 * 0.5 - 0.3)
+    assert two.negative_gains[WHEEL] == 8.0 and two.negative_deadzones[WHEEL] == 2.4
+    # every other command, and the packaged table: one gain (eq. 10), the mirror image
+    others = [i for i in range(8) if i != WHEEL]
+    assert np.all(two.negative_gains[others] == np.asarray(two.gains)[others])
+    assert map_command(pull, 0.8, "right", CFG)[WHEEL] == pytest.approx(-(0.8 * 0.5 - 0.3))
+    one = MappingConfig(**{**CFG.__dict__, "gains_negative": (), "deadzones_negative": ()})
+    assert one.negative_gains.tolist() == list(CFG.gains)
+    assert map_command(pull, 0.8, "right", one)[WHEEL] == pytest.approx(-(0.8 * 0.5 - 0.3))
+    # without deadzones: a pull at 1/8 of a push's force commands what the push does
+    dz0 = (0.0,) * 8
+    flat = MappingConfig(**{**two.__dict__, "deadzones": dz0, "deadzones_negative": dz0})
+    for f in (0.4, 2.0, 3.5):
+        a_push = map_command(onehot("push"), f, "right", flat)[WHEEL]
+        assert map_command(onehot("pull"), f / 8, "right", flat)[WHEEL] == pytest.approx(-a_push)
+    # an untouched patch (F_t ~ 0.2 N, a residual 25 % pull) stays inside the deadzone
+    idle = 0.25 * onehot("pull") + 0.75 * onehot("no-touch")
+    assert map_command(idle, 0.2, "right", two)[WHEEL] == 0.0
+    assert map_command(idle, 0.2, "right", flat)[WHEEL] < 0  # it would not without it
+    # shape_commands picks the deadzone by the sign of the command
+    raw = np.zeros(8)
+    raw[WHEEL] = -3.0
+    assert shape_commands(raw, two)[WHEEL] == pytest.approx(-0.6)
+    assert shape_commands(-raw, two)[WHEEL] == pytest.approx(2.7)
+
+
+def test_the_packaged_wheel_keeps_one_gain_and_its_deadzone_rule():
+    assert CFG.negative_gains[WHEEL] == CFG.gains[WHEEL] == 1.0
+    k = CFG.negative_gains / np.asarray(CFG.gains)
+    np.testing.assert_allclose(CFG.negative_deadzones, np.asarray(CFG.deadzones) * k)
+
+
+def test_per_direction_values_are_optional_in_the_file_and_checked(tmp_path):
+    text = DEFAULT_MAPPING_PATH.read_text()
+    assert "gain_negative = 1.0" in text and "deadzone_negative = 0.3" in text
+    cart_file = tmp_path / "cart.toml"
+    cart_file.write_text(
+        text.replace("gain_negative = 1.0", "gain_negative = 8.0").replace(
+            "deadzone_negative = 0.3", "deadzone_negative = 2.4"
+        )
+    )
+    assert MappingConfig.load(cart_file) == cart()
+    one = tmp_path / "one.toml"
+    one.write_text(text.replace("gain_negative = 1.0", "").replace("deadzone_negative = 0.3", ""))
+    cfg = MappingConfig.load(one)
+    assert cfg.gains_negative == cfg.gains and cfg.deadzones_negative == cfg.deadzones
+    vx = tmp_path / "vx.toml"
+    vx.write_text(
+        text.replace("gain = 0.012        # (m/s)/N", "gain = 0.012\ngain_negative = 0.02")
+    )
+    assert MappingConfig.load(vx).gains_negative[0] == 0.02
+    for name in ("gains_negative", "deadzones_negative"):
+        with pytest.raises(ConfigError, match=name):
+            MappingConfig(**{**CFG.__dict__, name: (1.0,) * 7})
+        with pytest.raises(ConfigError, match=name):
+            MappingConfig(**{**CFG.__dict__, name: (-1.0,) * 8})
 
 
 def test_probability_difference_is_what_moves():

@@ -1,0 +1,317 @@
+"""One demonstration run: a task, a seed, a classifier (or the oracle), the operator.
+
+The run builds the task scene with both operator hands, places the objects for the seed,
+and ticks the live loop (:class:`~smi_console.control.loop.TeleopLoop`) in simulated time.
+At each tick the operator watches (:class:`~smi_console.demos.view.TaskView`); between
+motions it decides the next one; during one it lets go when the robot got there or did
+something else. Everything the robot does comes from the skin's commands.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.control.commands import Inject, StopInject
+from smi_console.control.loop import LoopConfig, TeleopLoop
+from smi_console.control.mapping import MappingConfig
+from smi_console.control.snapshot import Snapshot
+from smi_console.errors import ConfigError
+from smi_console.sim.scene import Scene
+from smi_console.sim.task_scenes import place_objects
+from smi_console.skin.frame import SIDES, Side
+from smi_console.sources.sim import SimSource, build_teleop_scene
+
+from .goals import Goal, reached
+from .operator import Action, Attempt, OperatorConfig, SimulatedOperator, Verdict
+from .oracle import OracleClassifier
+from .task import Task
+from .view import Observer, TaskView
+
+Support = Literal["elastomer", "pla"]
+SAFETY_KINDS = ("watchdog", "malformed", "estop")
+JUDGE_CLASS_AFTER_S = 0.5  # the class the robot obeyed is read from this long after touch
+
+
+@dataclass(frozen=True)
+class DemoConfig:
+    """One run.
+
+    Attributes:
+        seed: the seed of the object placement, the hand's variation and sensor noise.
+        support: the patches' support.
+        operator: the simulated operator's habits.
+        mapping: the mapping file (``None``: the packaged one).
+        settle_s: the robot and the objects settle this long before the operator starts.
+    """
+
+    seed: int = 0
+    support: Support = "elastomer"
+    operator: OperatorConfig = OperatorConfig()  # noqa: RUF009 (frozen)
+    mapping: str | None = None
+    settle_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class MotionRecord:
+    """One contact motion the operator performed on one patch, and what came of it."""
+
+    step: str
+    t0: float
+    t1: float
+    side: Side
+    motion: str
+    verdict: Verdict
+    obeyed: str  # the class that dominated the classifier's output during the motion
+    misclassified: bool  # obeyed != motion
+    opposite: bool  # obeyed is the motion's opposite (the same command, the other way)
+
+
+@dataclass
+class Trace:
+    """What the robot did, at the 20 Hz command rate (for the Fig. 8 plot)."""
+
+    t: list[float] = field(default_factory=list)
+    ee: list[np.ndarray] = field(default_factory=list)  # (2, 3) world positions
+    commands: list[np.ndarray] = field(default_factory=list)  # (2, 8)
+    gripper: list[np.ndarray] = field(default_factory=list)  # (2,) finger openings
+    wheel: list[np.ndarray] = field(default_factory=list)  # (2,) wheel commands
+    step: list[int] = field(default_factory=list)
+
+
+@dataclass
+class DemoResult:
+    """The outcome of one run."""
+
+    task: str
+    seed: int
+    model: str | None  # None: the oracle classifier
+    success: bool
+    time_s: float  # simulated time from the start to success (or to the end)
+    steps_done: int
+    steps: tuple[str, ...]
+    motions: list[MotionRecord]
+    safety_stops: int
+    failure: str | None
+    trace: Trace
+
+    @property
+    def misclassified(self) -> int:
+        return sum(m.misclassified for m in self.motions)
+
+    @property
+    def opposite(self) -> int:
+        return sum(m.opposite for m in self.motions)
+
+    def summary(self) -> dict[str, float | int | str | bool | None]:
+        """The JSON-ready numbers of the run."""
+        return {
+            "task": self.task,
+            "seed": self.seed,
+            "model": self.model or "oracle",
+            "success": self.success,
+            "time_s": round(self.time_s, 2),
+            "steps_done": self.steps_done,
+            "steps": len(self.steps),
+            "motions": len(self.motions),
+            "misclassified": self.misclassified,
+            "opposite": self.opposite,
+            "safety_stops": self.safety_stops,
+            "failure": self.failure,
+        }
+
+
+def _opposite(mapping: MappingConfig, motion: str) -> str | None:
+    for pos, neg in zip(mapping.positive, mapping.negative, strict=True):
+        if motion == pos:
+            return neg
+        if motion == neg:
+            return pos
+    return None
+
+
+class _Run:
+    """The state of one run between ticks."""
+
+    def __init__(self, task: Task, config: DemoConfig, classifier, name: str | None) -> None:
+        self.task, self.config = task, config
+        self.mapping = MappingConfig.load(config.mapping)
+        scene = build_teleop_scene(config.support, seed=config.seed, task=task.scene)
+        self.source = SimSource(scene, seed=config.seed)
+        self.oracle = OracleClassifier(self.source) if classifier is None else None
+        clf = classifier if classifier is not None else self.oracle
+        loop_config = LoopConfig(mapping=self.mapping, teleop=True)
+        self.loop = TeleopLoop(scene, self.source, clf, loop_config, model_name=name)
+        self.scene = scene
+        place_objects(scene.model, scene.data, task.scene, np.random.default_rng(config.seed))
+        self.observe = Observer(scene.model, task.bodies, task.sites, task.joints)
+        self.operator = SimulatedOperator(self.mapping, config.operator)
+        self.steps = task.steps()
+        self.k = 0
+        self.goal: Goal | None = None
+        self.attempt: Attempt | None = None
+        self.obeyed: dict[Side, np.ndarray] = {}
+        self.next_decision = 0.0
+        self.motions: list[MotionRecord] = []
+        self.trace = Trace()
+
+    def tick(self) -> tuple[Snapshot, TaskView]:
+        snap = self.loop.tick()
+        view = self.observe(snap, self.scene.data)
+        if snap.seq % self.mapping.steps_per_command == 0:
+            tr = self.trace
+            tr.t.append(view.t)
+            tr.ee.append(np.stack([view.ee[s] for s in SIDES]))
+            tr.commands.append(np.array(snap.commands))
+            tr.gripper.append(view.gripper.copy())
+            tr.wheel.append(np.array(snap.wheel))
+            tr.step.append(self.k)
+        return snap, view
+
+    def act(self, snap: Snapshot, view: TaskView) -> None:
+        """The operator's move at this tick."""
+        if self.attempt is not None:
+            self._watch(snap, view)
+            return
+        if view.t < self.next_decision or self.k >= len(self.steps):
+            return
+        step = self.steps[self.k]
+        if self.goal is None:
+            self.goal = step.goal(view)
+        if step.done(view) if step.done is not None else reached(view, self.goal):
+            self.k += 1
+            self.goal = None
+            return
+        action = self.operator.decide(view, self.goal)
+        if action is None and step.done is not None:
+            # there, but it has not happened (the button is not in yet): push on
+            self.goal = replace(self.goal, tolerance_m=0.0)
+            action = self.operator.decide(view, self.goal)
+        if action is None:
+            self.next_decision = view.t + self.config.operator.settle_s
+            return
+        self._start(action, view)
+
+    def _start(self, action: Action, view: TaskView) -> None:
+        op = self.config.operator
+        force = op.force * self.operator.touch(view, self.goal, action)
+        for side, motion in zip(action.sides, action.motions, strict=True):
+            self.loop.submit(Inject((side,), motion, force, 1.0, op.profile, True))
+            if self.oracle is not None:
+                self.oracle.performing[side] = motion
+        assert self.goal is not None
+        self.attempt = Attempt(action, self.goal, view, op)
+        self.obeyed = {s: np.zeros(len(CLASS_SLUGS)) for s in action.sides}
+
+    def _watch(self, snap: Snapshot, view: TaskView) -> None:
+        attempt = self.attempt
+        assert attempt is not None
+        a = attempt.action
+        if view.t - attempt.start.t >= JUDGE_CLASS_AFTER_S:
+            for s in a.sides:
+                self.obeyed[s] += snap.probs_avg[SIDES.index(s)]
+        verdict = attempt.watch(view)
+        step = self.steps[self.k]
+        if step.done is not None and step.done(view):  # the operator sees it happen
+            verdict = "done"
+        if verdict == "go":
+            return
+        self.loop.submit(StopInject())
+        if self.oracle is not None:
+            self.oracle.performing = {"left": None, "right": None}
+        for side, motion in zip(a.sides, a.motions, strict=True):
+            p = self.obeyed[side]
+            obeyed = CLASS_SLUGS[int(np.argmax(p))] if p.any() else motion
+            self.motions.append(
+                MotionRecord(
+                    self.steps[self.k].name,
+                    attempt.start.t,
+                    view.t,
+                    side,
+                    motion,
+                    verdict,
+                    obeyed,
+                    obeyed != motion,
+                    obeyed == _opposite(self.mapping, motion),
+                )
+            )
+        self.attempt = None
+        self.next_decision = view.t + self.config.operator.settle_s
+
+
+def run_demo(
+    task: Task,
+    config: DemoConfig = DemoConfig(),  # noqa: B008
+    classifier=None,
+    model_name: str | None = None,
+    on_tick: Callable[[Snapshot, TaskView, str, Scene], None] | None = None,
+) -> DemoResult:
+    """Run ``task`` once through the skin loop (module docstring).
+
+    Args:
+        task: the task.
+        config: seed, support, operator.
+        classifier: a streaming classifier; ``None`` uses the oracle (a perfect one).
+        model_name: the classifier's name for the report.
+        on_tick: called at every tick with the snapshot, the view, the step's name and
+            the scene (recording episodes, progress).
+
+    Raises:
+        ConfigError: the task's scene cannot be built.
+    """
+    run = _Run(task, config, classifier, model_name if classifier is not None else None)
+    for _ in range(int(round(config.settle_s / 0.01))):
+        run.tick()
+    success, failure = False, None
+    t0 = run.scene.time
+    while True:
+        snap, view = run.tick()
+        name = run.steps[min(run.k, len(run.steps) - 1)].name
+        if on_tick is not None:
+            on_tick(snap, view, name, run.scene)
+        if task.success(view):
+            success = True
+            break
+        failure = task.failure(view)
+        if failure is not None:
+            break
+        if view.t - t0 > task.time_limit_s:
+            failure = f"not done within {task.time_limit_s:.0f} s"
+            break
+        run.act(snap, view)
+    if run.attempt is not None:
+        run.loop.submit(StopInject())
+    counts = run.loop.snapshot().safety.counts
+    stops = sum(int(counts.get(k, 0)) for k in SAFETY_KINDS) + run.loop.snapshot().ik_failures
+    return DemoResult(
+        task=task.name,
+        seed=config.seed,
+        model=run.loop.snapshot().model,
+        success=success,
+        time_s=float(run.scene.time - t0),
+        steps_done=run.k,
+        steps=tuple(s.name for s in run.steps),
+        motions=run.motions,
+        safety_stops=stops,
+        failure=failure,
+        trace=run.trace,
+    )
+
+
+def load_classifier(model: str | None):
+    """The classifier of ``model`` ("default": the shipped one; "oracle" or ``None``: none,
+    the runner's oracle), with its name."""
+    if model in (None, "oracle"):
+        return None, None
+    from smi_console.classifier.stream import StreamingClassifier
+    from smi_console.paths import default_model_dir
+
+    path = default_model_dir() if model == "default" else Path(model)
+    if not Path(path).exists():
+        raise ConfigError(f"model {model}: no such directory (give a model folder or 'default')")
+    return StreamingClassifier.load(path), "default" if model == "default" else Path(path).name
