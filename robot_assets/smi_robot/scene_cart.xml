@@ -47,7 +47,7 @@
     <!-- Cart: 0.50 x 0.40 m bed with its top at 0.65 m on four wheels (r 0.04 m), 8.0 kg in
          all; two vertical handle grips (25 mm) at its rear edge, 0.32 m apart like the
          grippers, joined by a crossbar at 0.87 m. Origin: the footprint's centre on the floor. -->
-    <body name="cart" pos="0.75 0 0" childclass="task">
+    <body name="cart" pos="0.82 0 0" childclass="task">
       <freejoint name="cart_free"/>
       <inertial pos="-0.02 0 0.45" mass="7.6" diaginertia="0.33 0.39 0.26"/>
       <geom name="cart_bed" type="box" size="0.25 0.20 0.01" pos="0 0 0.64" density="0" rgba="0.55 0.57 0.6 1"/>

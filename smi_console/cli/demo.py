@@ -76,15 +76,19 @@ def run(args: argparse.Namespace) -> int:
         for i in range(args.seeds)
     ]  # fmt: skip
     runs, first = [], None
+
+    def progress(summary: dict) -> None:  # on stderr, so --json stays one document
+        print(f"[{len(runs)}/{len(jobs)}] seed {summary['seed']}: "
+              f"{'success' if summary['success'] else 'failed'} in {summary['time_s']} s"
+              + (f" ({summary['failure']})" if summary["failure"] else ""),
+              file=sys.stderr, flush=True)  # fmt: skip
+
     if args.jobs == 1 or args.record:  # episodes are numbered by one writer at a time
-        for i, job in enumerate(jobs):
+        for job in jobs:
             summary, result = _one(job)
             runs.append(summary)
             first = first or result
-            if not args.json:
-                print(f"[{i + 1}/{len(jobs)}] seed {summary['seed']}: "
-                      f"{'success' if summary['success'] else 'failed'} "
-                      f"in {summary['time_s']} s", file=sys.stderr, flush=True)  # fmt: skip
+            progress(summary)
     else:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
@@ -93,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
             for summary, result in pool.map(_one, jobs):
                 runs.append(summary)
                 first = first or result
+                progress(summary)
     total = aggregate(runs)
     if args.plot and first is not None:
         from smi_console.demos.plot import plot_run

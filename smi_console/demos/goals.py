@@ -47,7 +47,9 @@ def gripper_done(view: TaskView, side: Side, goal: GripperGoal) -> bool:
     now, target = float(view.gripper[k]), float(view.gripper_target[k])
     if goal == "open":
         return now >= OPEN_M
-    return now <= CLOSED_M or target <= now - SQUEEZE_M
+    # empty, squeezing an object, or commanded fully closed (a thin object: its width is
+    # then all the squeeze there is)
+    return now <= CLOSED_M or target <= now - SQUEEZE_M or target <= 0.0005
 
 
 def ee_error(view: TaskView, side: Side, target: np.ndarray) -> np.ndarray:

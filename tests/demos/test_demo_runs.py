@@ -52,3 +52,19 @@ def test_a_run_is_deterministic_per_seed_and_seeds_differ() -> None:
     c, ee_c = _short(4)
     assert a == b and np.array_equal(ee_a, ee_b)
     assert not np.array_equal(ee_a, ee_c)
+
+
+def test_move_the_box_with_both_arms_synchronised_with_the_oracle() -> None:
+    """The box is squeezed, lifted and carried by one motion on each patch at once: it ends
+    on the goal and was lifted off the table on the way."""
+    task = get_task("box")
+    heights: list[float] = []
+    r = run_demo(task, DemoConfig(seed=1), on_tick=lambda s, v, n, sc: heights.append(
+        float(v.bodies["box"][2])))  # fmt: skip
+    assert r.success, r.summary()
+    both = [m for m in r.motions if m.step == "carry it to the goal"]
+    assert {m.side for m in both} == {"left", "right"}
+    assert {(m.t0, m.t1) for m in both if m.side == "left"} & {
+        (m.t0, m.t1) for m in both if m.side == "right"
+    }  # at least one motion on both patches at once
+    assert max(heights) - heights[0] > 0.03  # carried, not pushed along the table

@@ -17,8 +17,10 @@ from ..task import Step, above
 from ..view import TaskView
 
 HALF_WIDTH_M = 0.10  # the box's half width along y (scene: 0.24 x 0.20 x 0.18 m)
-FINGER_OUT_M = 0.035  # the fingers' outer face from the end effector along y (home opening)
-SQUEEZE_M = 0.012  # the commanded squeeze past the box's face
+FINGER_M = 0.010  # a finger's thickness: its outer face is opening + 10 mm from the centre
+SQUEEZE_M = 0.03  # the squeeze asked for past the box's face (the IK target leads the
+# blocked end effector by up to 3 cm, IKConfig.max_lead_m: that lead is the grip)
+HELD_LEAD_M = 0.015  # both targets this far inside their blocked end effectors: held
 LIFT_M = 0.05
 GOAL_TOL_M = 0.03  # the box's centre within this of the goal, horizontally
 OUT = {"left": 1.0, "right": -1.0}  # world y of each side's "out"
@@ -51,9 +53,9 @@ class Box:
         """Each end effector with its fingers ``gap`` (m) outside the box's face."""
         c = v.bodies["box"]
         out = []
-        for s in SIDES:
-            y = c[1] + OUT[s] * (HALF_WIDTH_M + FINGER_OUT_M + gap)
-            out.append((s, np.array([v.ee[s][0], y, v.ee[s][2]])))
+        for k, s in enumerate(SIDES):
+            reach = HALF_WIDTH_M + float(v.gripper[k]) + FINGER_M + gap
+            out.append((s, np.array([v.ee[s][0], c[1] + OUT[s] * reach, v.ee[s][2]])))
         return tuple(out)
 
     def _shift(self, v: TaskView, d) -> tuple:
@@ -70,7 +72,7 @@ class Box:
         """Both arms press on the box: each IK target is well inside its end effector."""
         for s in SIDES:
             push = (v.ee[s][1] - v.targets[s][1]) * OUT[s]
-            if push < 0.006:
+            if push < HELD_LEAD_M:
                 return False
         return True
 
@@ -81,7 +83,8 @@ class Box:
         near = np.linalg.norm(box[:2] - v.sites["box_goal"][:2]) <= GOAL_TOL_M
         down = abs(float(box[2]) - self._z0) < 0.01
         free = all(
-            (v.ee[s][1] - box[1]) * OUT[s] > HALF_WIDTH_M + FINGER_OUT_M + 0.01 for s in SIDES
+            (v.ee[s][1] - box[1]) * OUT[s] > HALF_WIDTH_M + float(v.gripper[k]) + FINGER_M + 0.01
+            for k, s in enumerate(SIDES)
         )
         return bool(near and down and free)
 

@@ -52,7 +52,7 @@ class Cart:
             Step("let go of the item", lambda v: Goal("release", gripper=(("right", "open"),))),
             Step("clear of the item", lambda v: at("right", above(v.ee["right"], 0.12))),
             Step("open the left gripper", lambda v: Goal("open", gripper=(("left", "open"),))),
-            Step("in front of the grips", lambda v: Goal("approach", ee=self._grips(v, BEHIND_M), tolerance_m=0.008)),
+            Step("in front of the grips", lambda v: Goal("approach", ee=self._grips(v, BEHIND_M), together=True, tolerance_m=0.008)),
             Step("onto the grips", lambda v: Goal("onto", ee=self._grips(v, 0.0), together=True, tolerance_m=0.006)),
             Step("grasp the grips", lambda v: Goal("grasp", gripper=(("left", "close"), ("right", "close")))),
             Step("push the cart", lambda v: Goal("push", base_x=float(v.base[0] + self._to_line(v) + 0.05)), done=self._past),
