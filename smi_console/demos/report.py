@@ -42,6 +42,12 @@ def aggregate(runs: Sequence[Summary]) -> Summary:
         "opposite": sum(int(r["opposite"]) for r in runs),  # type: ignore[arg-type]
         "motions": sum(motions),
         "safety_stops": sum(int(r["safety_stops"]) for r in runs),  # type: ignore[arg-type]
+        "spurious_per_min": round(
+            60.0
+            * sum(int(r.get("spurious", 0)) for r in runs)  # type: ignore[arg-type]
+            / max(sum(float(r["time_s"]) for r in runs), 1e-9),  # type: ignore[arg-type]
+            2,
+        ),
     }
 
 
@@ -64,6 +70,7 @@ def format_table(runs: Sequence[Summary], total: Summary) -> str:
         f"({100 * float(t['success_rate']):.0f} %, 95 % interval "  # type: ignore[arg-type]
         f"{100 * float(t['ci95_low']):.0f}–{100 * float(t['ci95_high']):.0f} %), "  # type: ignore[arg-type]
         f"median time {med}; {t['misclassified']} of {t['motions']} motions misclassified "
-        f"({t['opposite']} the opposite way), {t['safety_stops']} safety stops"
+        f"({t['opposite']} the opposite way), {t['safety_stops']} safety stops, "
+        f"{t['spurious_per_min']} spurious commands per minute on untouched patches"
     )
     return "\n".join(lines)

@@ -36,6 +36,7 @@ from .view import Observer, TaskView
 Support = Literal["elastomer", "pla"]
 SAFETY_KINDS = ("watchdog", "malformed", "estop")
 JUDGE_CLASS_AFTER_S = 0.5  # the class the robot obeyed is read from this long after touch
+SPURIOUS_AFTER_S = 1.0  # commands this long after a patch was last touched are spurious
 
 
 @dataclass(frozen=True)
@@ -99,6 +100,7 @@ class DemoResult:
     safety_stops: int
     failure: str | None
     trace: Trace
+    spurious: int = 0  # command onsets on a patch the operator was not touching
 
     @property
     def misclassified(self) -> int:
@@ -122,6 +124,8 @@ class DemoResult:
             "misclassified": self.misclassified,
             "opposite": self.opposite,
             "safety_stops": self.safety_stops,
+            "spurious": self.spurious,
+            "spurious_per_min": round(60.0 * self.spurious / max(self.time_s, 1e-9), 2),
             "failure": self.failure,
         }
 
@@ -159,10 +163,22 @@ class _Run:
         self.next_decision = 0.0
         self.motions: list[MotionRecord] = []
         self.trace = Trace()
+        self.spurious = 0  # onsets of commands on a patch nobody touches (self-motion)
+        self._spurious_on = np.zeros(2, bool)
+        self._busy_until = np.zeros(2)  # a patch's commands belong to its last motion until
 
     def tick(self) -> tuple[Snapshot, TaskView]:
         snap = self.loop.tick()
         view = self.observe(snap, self.scene.data)
+        touched = self.source.contact_force() > 0.05
+        busy = set(self.attempt.action.sides) if self.attempt is not None else set()
+        for k, side in enumerate(SIDES):
+            if side in busy or touched[k]:
+                self._busy_until[k] = view.t + SPURIOUS_AFTER_S
+            on = bool(np.any(snap.commands[k] != 0)) and view.t > self._busy_until[k]
+            if on and not self._spurious_on[k]:
+                self.spurious += 1
+            self._spurious_on[k] = on
         if snap.seq % self.mapping.steps_per_command == 0:
             tr = self.trace
             tr.t.append(view.t)
@@ -300,6 +316,7 @@ def run_demo(
         safety_stops=stops,
         failure=failure,
         trace=run.trace,
+        spurious=run.spurious,
     )
 
 

@@ -44,6 +44,7 @@ class Coffee:
             Step("over the spout", lambda v: Goal("over", ee=(("right", self._over_spout(v)),), tolerance_m=0.005)),
             Step("down onto the tray", lambda v: Goal("place", ee=(("right", self._at_spout(v)),), tolerance_m=0.005)),
             Step("let go of the cup", lambda v: Goal("release", gripper=(("right", "open"),))),
+            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", above(v.ee["right"], LIFT_M)),))),
             Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),))),
             Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004)),
             Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed),
