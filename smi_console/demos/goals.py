@@ -12,7 +12,7 @@ from smi_console.skin.frame import Side
 from .view import TaskView
 
 GripperGoal = Literal["open", "close"]
-OPEN_M = 0.034  # a gripper counts as open above this finger opening (travel 0..0.04 m)
+OPEN_M = 0.038  # a gripper counts as open above this finger opening (travel 0..0.04 m)
 CLOSED_M = 0.002  # and as closed (empty) below this one
 SQUEEZE_M = 0.015  # closed on an object: the target this far inside the fingers (4.5 N
 # per finger at the servo's kp 300 N/m: a firm grip; a person squeezes until it holds)

@@ -17,6 +17,7 @@ from typing import Literal
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
+from smi_console.control.classifier import Classifier
 from smi_console.control.commands import Inject, StopInject
 from smi_console.control.loop import LoopConfig, TeleopLoop
 from smi_console.control.mapping import MappingConfig
@@ -142,7 +143,9 @@ def _opposite(mapping: MappingConfig, motion: str) -> str | None:
 class _Run:
     """The state of one run between ticks."""
 
-    def __init__(self, task: Task, config: DemoConfig, classifier, name: str | None) -> None:
+    def __init__(
+        self, task: Task, config: DemoConfig, classifier: Classifier | None, name: str | None
+    ) -> None:
         self.task, self.config = task, config
         self.mapping = MappingConfig.load(config.mapping)
         scene = build_teleop_scene(config.support, seed=config.seed, task=task.scene)
@@ -263,7 +266,7 @@ class _Run:
 def run_demo(
     task: Task,
     config: DemoConfig = DemoConfig(),  # noqa: B008
-    classifier=None,
+    classifier: Classifier | None = None,
     model_name: str | None = None,
     on_tick: Callable[[Snapshot, TaskView, str, Scene], None] | None = None,
 ) -> DemoResult:
@@ -320,7 +323,7 @@ def run_demo(
     )
 
 
-def load_classifier(model: str | None):
+def load_classifier(model: str | None) -> tuple[Classifier | None, str | None]:
     """The classifier of ``model`` ("default": the shipped one; "oracle" or ``None``: none,
     the runner's oracle), with its name."""
     if model in (None, "oracle"):

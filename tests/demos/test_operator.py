@@ -84,7 +84,8 @@ def test_a_gripper_is_closed_on_an_object_once_its_target_is_well_inside() -> No
     assert not gripper_done(view(gripper=(0.02, 0.0275), target=(0.02, 0.024)), "right", "close")
     assert gripper_done(view(gripper=(0.02, 0.0275), target=(0.02, 0.010)), "right", "close")
     assert gripper_done(view(gripper=(0.02, 0.001), target=(0.02, 0.0)), "right", "close")
-    assert gripper_done(view(gripper=(0.02, 0.036)), "right", "open")
+    assert gripper_done(view(gripper=(0.02, 0.039)), "right", "open")
+    assert not gripper_done(view(gripper=(0.02, 0.036)), "right", "open")
 
 
 def test_the_operator_lets_go_near_the_target_and_when_the_robot_goes_the_wrong_way(

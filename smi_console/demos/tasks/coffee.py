@@ -41,10 +41,11 @@ class Coffee:
             Step("down to the cup", lambda v: Goal("down", ee=(("right", v.sites["cup_grasp"]),), tolerance_m=0.008)),
             Step("grasp the cup", lambda v: Goal("grasp", gripper=(("right", "close"),))),
             Step("lift the cup", lambda v: Goal("lift", ee=(("right", above(v.ee["right"], LIFT_M)),))),
-            Step("over the spout", lambda v: Goal("over", ee=(("right", self._over_spout(v)),), tolerance_m=0.005)),
+            Step("over the spout", lambda v: Goal("over", ee=(("right", self._over_spout(v)),), tolerance_m=0.004)),
             Step("down onto the tray", lambda v: Goal("place", ee=(("right", self._at_spout(v)),), tolerance_m=0.005)),
             Step("let go of the cup", lambda v: Goal("release", gripper=(("right", "open"),))),
-            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", above(v.ee["right"], LIFT_M)),))),
+            # back out from under the spout (up would hit it), the open fingers either side of the cup
+            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", v.ee["right"] - [0.08, 0.0, 0.0]),))),
             Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),))),
             Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004)),
             Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed),
