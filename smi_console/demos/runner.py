@@ -209,7 +209,7 @@ class _Run:
         action = self.operator.decide(view, self.goal)
         if action is None and step.done is not None:
             # there, but it has not happened (the button is not in yet): push on
-            self.goal = replace(self.goal, tolerance_m=0.0)
+            self.goal = replace(self.goal, tolerance_m=0.0, base_tolerance_m=0.0)
             action = self.operator.decide(view, self.goal)
         if action is None:
             self.next_decision = view.t + self.config.operator.settle_s
