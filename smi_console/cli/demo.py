@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 
 TASKS = ("coffee", "box", "cart")
 
@@ -38,28 +39,42 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     return p
 
 
-def _one(args: tuple) -> tuple[dict, object | None]:
+@dataclass(frozen=True)
+class _Job:
+    """One seed to run (picklable, for the worker processes)."""
+
+    task: str
+    seed: int
+    model: str
+    operator: str
+    support: str
+    record: str | None
+    keep: bool  # return the result too (the first seed, to plot)
+
+
+def _one(job: _Job) -> tuple[dict, object | None]:
     """One seed, in this process or a worker (returns the summary, and the result if the
     first seed is to be plotted)."""
-    task_name, seed, model, operator, support, record, keep = args
     from smi_console.demos.operator import OperatorConfig
     from smi_console.demos.runner import DemoConfig, load_classifier, run_demo
     from smi_console.demos.tasks import get_task
 
-    task = get_task(task_name)
-    clf, name = load_classifier(model)
-    config = DemoConfig(seed=seed, support=support, operator=OperatorConfig(profile=operator))
+    task = get_task(job.task)
+    clf, name = load_classifier(job.model)
+    config = DemoConfig(
+        seed=job.seed, support=job.support, operator=OperatorConfig(profile=job.operator)
+    )
     recorder = None
-    if record:
+    if job.record:
         from pathlib import Path
 
         from smi_console.demos.episodes import EpisodeRecorder
 
-        recorder = EpisodeRecorder(Path(record), task, config, name)
+        recorder = EpisodeRecorder(Path(job.record), task, config, name)
     result = run_demo(task, config, clf, name, on_tick=recorder)
     if recorder is not None:
         recorder.finish(result)
-    return result.summary(), (result if keep else None)
+    return result.summary(), (result if job.keep else None)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -71,8 +86,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--seeds and --jobs must be at least 1")
     get_operator(args.operator)
     jobs = [
-        (args.task, args.first_seed + i, args.model, args.operator, args.support, args.record,
-         i == 0 and bool(args.plot))
+        _Job(args.task, args.first_seed + i, args.model, args.operator, args.support,
+             args.record, i == 0 and bool(args.plot))
         for i in range(args.seeds)
     ]  # fmt: skip
     runs, first = [], None

@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from smi_console.control.commands import Inject, StopInject
 from smi_console.control.loop import LoopConfig, TeleopLoop
 from smi_console.control.mapping import MappingConfig
 from smi_console.control.snapshot import Snapshot
+from smi_console.data.meta import Support
 from smi_console.errors import ConfigError
 from smi_console.sim.scene import Scene
 from smi_console.sim.task_scenes import place_objects
@@ -34,7 +34,6 @@ from .oracle import OracleClassifier
 from .task import Task
 from .view import Observer, TaskView
 
-Support = Literal["elastomer", "pla"]
 SAFETY_KINDS = ("watchdog", "malformed", "estop")
 JUDGE_CLASS_AFTER_S = 0.5  # the class the robot obeyed is read from this long after touch
 SPURIOUS_AFTER_S = 1.0  # commands this long after a patch was last touched are spurious

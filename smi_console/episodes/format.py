@@ -9,7 +9,6 @@ never leaves a half episode that looks finished. docs/episodes.md describes the 
 
 from __future__ import annotations
 
-import os
 import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -110,14 +109,3 @@ def episode_dirs(root: Path) -> list[tuple[int, Path]]:
         if m and p.is_dir():
             found.append((int(m.group(1)), p))
     return sorted(found)
-
-
-def fsync(path: Path) -> None:
-    """Flush a file, or a folder's entries where the OS allows it, to disk."""
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover - some filesystems refuse fsync on folders
-        pass
-    finally:
-        os.close(fd)

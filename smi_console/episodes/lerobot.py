@@ -24,10 +24,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from smi_console.data.schema import fsync
 from smi_console.errors import ConfigError, SmiError, StateConflictError, StoreError
 
 from . import stats
-from .format import EpisodeMeta, fsync
+from .format import EpisodeMeta
 from .lerobot_layout import (
     CHUNKS_SIZE,
     CODEBASE_VERSION,

@@ -19,6 +19,7 @@ import numpy as np
 
 from smi_console.classes import N_CLASSES
 from smi_console.control.mapping import N_COMMANDS
+from smi_console.data.schema import fsync
 from smi_console.errors import ConfigError, InvalidFrameError, ShapeError, StateConflictError
 from smi_console.skin.frame import FRAME_SHAPE
 
@@ -31,7 +32,6 @@ from .format import (
     VERSION,
     EpisodeMeta,
     episode_dirs,
-    fsync,
 )
 from .read import Episode, iter_episodes, read_episode, read_episodes
 

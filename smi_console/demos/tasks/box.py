@@ -13,7 +13,7 @@ import numpy as np
 from smi_console.skin.frame import SIDES
 
 from ..goals import Goal
-from ..task import Step, above
+from ..task import Step
 from ..view import TaskView
 
 HALF_WIDTH_M = 0.10  # the box's half width along y (scene: 0.24 x 0.20 x 0.18 m)
@@ -92,6 +92,3 @@ class Box:
         if v.bodies["box"][2] < 0.5:
             return "the box fell"
         return None
-
-
-__all__ = ["Box", "above"]
