@@ -46,6 +46,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument(
+        "--task",
+        choices=("none", "coffee", "box", "cart"),
+        default="none",
+        help="start in a demonstration task's scene (the page's task picker changes it)",
+    )
+    p.add_argument(
         "--train-priority",
         choices=("idle", "nice"),
         default="idle",
@@ -88,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
             simulate=not args.no_sim,
             source=source,
             support=args.support,
+            task=args.task,
         )
     )
     stop = threading.Event()

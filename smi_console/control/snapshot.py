@@ -7,6 +7,7 @@ assignment, atomic for readers on other threads). Arrays in it are read-only cop
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import mujoco
 import numpy as np
@@ -36,6 +37,43 @@ def compose(base: Pose, local_wxyz_xyz: np.ndarray) -> Pose:
     q = np.empty(4)
     mujoco.mju_mulQuat(q, quat, local_wxyz_xyz[:4])
     return frozen(pos + rot.reshape(3, 3) @ local_wxyz_xyz[4:]), frozen(q)
+
+
+TaskState = Literal["loaded", "starting", "running", "taken-over", "success", "failed"]
+
+
+@dataclass(frozen=True)
+class TaskStatus:
+    """Where a demonstration task stands in the live loop (the console's task panel).
+
+    Attributes:
+        task: the task's name ("coffee").
+        title: what it is ("make coffee").
+        state: ``loaded`` (its scene is up, no demo running), ``starting`` (reset, the
+            objects placed, settling), ``running`` (the simulated operator works),
+            ``taken-over`` (a person injected: the operator waits), ``success``,
+            ``failed``.
+        step: the current step's name.
+        step_index: its index (0-based; equal to ``steps`` once all are done).
+        steps: how many steps the task has.
+        elapsed_s: simulated time since the demo started (s).
+        motions: contact motions the operator has performed.
+        misread: of those, the ones the robot obeyed as another class.
+        seed: the seed of the object placement.
+        message: why it failed, or what to do next.
+    """
+
+    task: str
+    title: str
+    state: TaskState = "loaded"
+    step: str = ""
+    step_index: int = 0
+    steps: int = 0
+    elapsed_s: float = 0.0
+    motions: int = 0
+    misread: int = 0
+    seed: int = 0
+    message: str = ""
 
 
 @dataclass(frozen=True)
@@ -75,6 +113,7 @@ class Snapshot:
         source: what the frame source is and does.
         model: name of the active classifier, ``None`` when off.
         last_error: the last intent that failed, as text.
+        task: the demonstration task of a task scene, ``None`` in the plain scene.
     """
 
     seq: int
@@ -109,6 +148,7 @@ class Snapshot:
     source: SourceStatus | None = None
     model: str | None = None
     last_error: str = ""
+    task: TaskStatus | None = None
 
 
 _ZERO_POSE: Pose = (frozen(np.zeros(3)), frozen(np.array([1.0, 0.0, 0.0, 0.0])))

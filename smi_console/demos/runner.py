@@ -140,22 +140,26 @@ def _opposite(mapping: MappingConfig, motion: str) -> str | None:
 
 
 class _Run:
-    """The state of one run between ticks."""
+    """The state of one run between ticks: the operator, the steps, what happened.
+
+    It drives a loop it is given (the CLI's, built by :func:`_build`, or the console's
+    live one, :mod:`smi_console.demos.live`): after each tick :meth:`observe` reads it and
+    :meth:`act` makes the operator's move.
+    """
 
     def __init__(
-        self, task: Task, config: DemoConfig, classifier: Classifier | None, name: str | None
+        self,
+        task: Task,
+        config: DemoConfig,
+        loop: TeleopLoop,
+        source: SimSource,
+        oracle: OracleClassifier | None = None,
     ) -> None:
         self.task, self.config = task, config
-        self.mapping = MappingConfig.load(config.mapping)
-        scene = build_teleop_scene(config.support, seed=config.seed, task=task.scene)
-        self.source = SimSource(scene, seed=config.seed)
-        self.oracle = OracleClassifier(self.source) if classifier is None else None
-        clf = classifier if classifier is not None else self.oracle
-        loop_config = LoopConfig(mapping=self.mapping, teleop=True)
-        self.loop = TeleopLoop(scene, self.source, clf, loop_config, model_name=name)
-        self.scene = scene
-        place_objects(scene.model, scene.data, task.scene, np.random.default_rng(config.seed))
-        self.observe = Observer(scene.model, task.bodies, task.sites, task.joints)
+        self.mapping = loop.config.mapping
+        self.source, self.oracle, self.loop = source, oracle, loop
+        self.scene = loop.scene
+        self.observe_view = Observer(self.scene.model, task.bodies, task.sites, task.joints)
         self.operator = SimulatedOperator(self.mapping, config.operator)
         self.steps = task.steps()
         self.k = 0
@@ -169,9 +173,18 @@ class _Run:
         self._spurious_on = np.zeros(2, bool)
         self._busy_until = np.zeros(2)  # a patch's commands belong to its last motion until
 
+    @property
+    def step_name(self) -> str:
+        """The current step's name (the last one once all are done)."""
+        return self.steps[min(self.k, len(self.steps) - 1)].name
+
     def tick(self) -> tuple[Snapshot, TaskView]:
-        snap = self.loop.tick()
-        view = self.observe(snap, self.scene.data)
+        """Tick the loop once and observe it."""
+        return self.observe(self.loop.tick())
+
+    def observe(self, snap: Snapshot) -> tuple[Snapshot, TaskView]:
+        """Read the tick that made ``snap``: the view, self-motion, the trace."""
+        view = self.observe_view(snap, self.scene.data)
         touched = self.source.contact_force() > 0.05
         busy = set(self.attempt.action.sides) if self.attempt is not None else set()
         for k, side in enumerate(SIDES):
@@ -239,9 +252,7 @@ class _Run:
             verdict = "done"
         if verdict == "go":
             return
-        self.loop.submit(StopInject())
-        if self.oracle is not None:
-            self.oracle.performing = {"left": None, "right": None}
+        self.release()
         for side, motion in zip(a.sides, a.motions, strict=True):
             p = self.obeyed[side]
             obeyed = CLASS_SLUGS[int(np.argmax(p))] if p.any() else motion
@@ -260,6 +271,50 @@ class _Run:
             )
         self.attempt = None
         self.next_decision = view.t + self.config.operator.settle_s
+
+    def release(self) -> None:
+        """Let go of the patches (the motion ends)."""
+        self.loop.submit(StopInject())
+        if self.oracle is not None:
+            self.oracle.performing = {"left": None, "right": None}
+
+    def drop_attempt(self, t: float) -> None:
+        """Forget the motion in progress without judging it (a person took over)."""
+        self.attempt = None
+        self.goal = None
+        self.next_decision = t + self.config.operator.settle_s
+
+    def result(self, success: bool, failure: str | None, t0: float) -> DemoResult:
+        """The run's outcome so far."""
+        snap = self.loop.snapshot()
+        counts = snap.safety.counts
+        stops = sum(int(counts.get(k, 0)) for k in SAFETY_KINDS) + snap.ik_failures
+        return DemoResult(
+            task=self.task.name,
+            seed=self.config.seed,
+            model=snap.model,
+            success=success,
+            time_s=float(self.scene.time - t0),
+            steps_done=self.k,
+            steps=tuple(s.name for s in self.steps),
+            motions=self.motions,
+            safety_stops=stops,
+            failure=failure,
+            trace=self.trace,
+            spurious=self.spurious,
+        )
+
+
+def _build(task: Task, config: DemoConfig, classifier: Classifier | None, name: str | None) -> _Run:
+    """A run on a loop of its own: the task scene, both hands, the objects for the seed."""
+    mapping = MappingConfig.load(config.mapping)
+    scene = build_teleop_scene(config.support, seed=config.seed, task=task.scene)
+    source = SimSource(scene, seed=config.seed)
+    oracle = OracleClassifier(source) if classifier is None else None
+    clf = classifier if classifier is not None else oracle
+    loop = TeleopLoop(scene, source, clf, LoopConfig(mapping=mapping, teleop=True), model_name=name)
+    place_objects(scene.model, scene.data, task.scene, np.random.default_rng(config.seed))
+    return _Run(task, config, loop, source, oracle)
 
 
 def run_demo(
@@ -282,16 +337,15 @@ def run_demo(
     Raises:
         ConfigError: the task's scene cannot be built.
     """
-    run = _Run(task, config, classifier, model_name if classifier is not None else None)
+    run = _build(task, config, classifier, model_name if classifier is not None else None)
     for _ in range(int(round(config.settle_s / 0.01))):
         run.tick()
     success, failure = False, None
     t0 = run.scene.time
     while True:
         snap, view = run.tick()
-        name = run.steps[min(run.k, len(run.steps) - 1)].name
         if on_tick is not None:
-            on_tick(snap, view, name, run.scene)
+            on_tick(snap, view, run.step_name, run.scene)
         if task.success(view):
             success = True
             break
@@ -304,22 +358,7 @@ def run_demo(
         run.act(snap, view)
     if run.attempt is not None:
         run.loop.submit(StopInject())
-    counts = run.loop.snapshot().safety.counts
-    stops = sum(int(counts.get(k, 0)) for k in SAFETY_KINDS) + run.loop.snapshot().ik_failures
-    return DemoResult(
-        task=task.name,
-        seed=config.seed,
-        model=run.loop.snapshot().model,
-        success=success,
-        time_s=float(run.scene.time - t0),
-        steps_done=run.k,
-        steps=tuple(s.name for s in run.steps),
-        motions=run.motions,
-        safety_stops=stops,
-        failure=failure,
-        trace=run.trace,
-        spurious=run.spurious,
-    )
+    return run.result(success, failure, t0)
 
 
 def load_classifier(model: str | None) -> tuple[Classifier | None, str | None]:

@@ -35,6 +35,7 @@ from smi_console.server.routers import (
     models,
     record,
     stream,
+    tasks,
     train,
     trajectories,
     transfer,
@@ -105,7 +106,7 @@ def create_app(state: ConsoleState) -> FastAPI:
     app.add_middleware(TokenGate, expected=lambda: state.token)  # HTTP and websockets
     app.add_middleware(OriginGuard, bind_host=state.config.host)  # outermost: runs first
 
-    for r in (meta, control, record, trajectories, transfer, train, models, stream):
+    for r in (meta, control, tasks, record, trajectories, transfer, train, models, stream):
         app.include_router(r.router)
     app.include_router(viser_router)
 

@@ -17,6 +17,7 @@ from smi_console.server.jobs import TrainingJobs
 from smi_console.server.loop_process import LoopStartError
 from smi_console.server.registry import ModelRegistry, normalize_metrics
 from smi_console.server.state import ConsoleState
+from smi_console.sim.task_scenes import TaskName
 from smi_console.sources.spec import SourceSpec
 
 log = logging.getLogger(__name__)
@@ -57,6 +58,7 @@ class ServeOptions:
         simulate: run the robot's physics (off: an idle loop, for API work without physics).
         source: where skin frames come from (default: the simulated patches and hands).
         support: patch support of the simulated robot.
+        task: a demonstration task's scene to start with ("none": the plain scene).
     """
 
     config: ServerConfig = ServerConfig()
@@ -64,6 +66,7 @@ class ServeOptions:
     simulate: bool = True
     source: SourceSpec = SourceSpec("sim")
     support: str = "elastomer"
+    task: TaskName = "none"
 
 
 def prepare_registry(models_dir: Path, model: str | None) -> ModelRegistry:
@@ -96,11 +99,12 @@ def _live_loop(opts: ServeOptions, model_dir: Path | None):
             model_dir=None if model_dir is None else str(model_dir),
             source=opts.source,
             support=opts.support,
+            task=opts.task,
         )
         return ProcessLoop(spec)
     from smi_console.server.adapter import build_live_loop
 
-    return build_live_loop(model_dir, source=opts.source, support=opts.support)
+    return build_live_loop(model_dir, source=opts.source, support=opts.support, task=opts.task)
 
 
 def build_console(opts: ServeOptions) -> Console:
@@ -140,4 +144,6 @@ def build_console(opts: ServeOptions) -> Console:
         scene_view = SceneView(
             loop.model, loop, port=cfg.viser_port, pose_hz=cfg.pose_hz, heatmap_hz=cfg.heatmap_hz
         )
+        if hasattr(loop, "on_model"):  # a task's scene loaded: the 3D view draws it
+            loop.on_model = scene_view.rebuild
     return Console(state, scene_view=scene_view)

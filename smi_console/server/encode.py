@@ -138,6 +138,7 @@ def snapshot_json(
         "frame_valid": list(snap.frame_valid),
         "model": snap.model,
         "targets": {f"{side}_target": _round(p[0], 4) for side, p in snap.targets.items()},
+        "task": None if snap.task is None else asdict(snap.task),
     }
     if with_frames:
         out["frames"] = frames_b64(snap.frames)

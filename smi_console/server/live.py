@@ -10,12 +10,14 @@ A tick has one shape from the loop to the browser: the loop's own
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
 
 from smi_console.control import commands
 from smi_console.control.snapshot import Snapshot
+from smi_console.sim.task_scenes import TaskName
 
 InjectSides = Literal["left", "right", "both"]
 
@@ -30,7 +32,33 @@ Release = commands.Release
 Teleop = commands.Teleop
 ResetScene = commands.ResetScene
 SwapModel = commands.SwapModel
-Command = commands.Intent
+
+
+# The console's own intents for demonstration tasks: the adapter around the loop handles
+# them (it rebuilds the scene, and runs the demo driver after each tick), not the loop.
+@dataclass(frozen=True)
+class LoadTask:
+    """Rebuild the live scene with ``task``'s objects ("none": the plain scene)."""
+
+    task: TaskName
+
+
+@dataclass(frozen=True)
+class RunDemo:
+    """Let the simulated operator perform the loaded task (``resume``: carry on after a
+    take-over instead of starting again from the home pose)."""
+
+    seed: int = 0
+    resume: bool = False
+
+
+@dataclass(frozen=True)
+class StopDemo:
+    """Stop the simulated operator (the scene stays as it is)."""
+
+
+TaskIntent = LoadTask | RunDemo | StopDemo
+Command = commands.Intent | TaskIntent
 
 
 class LiveLoop(Protocol):

@@ -25,15 +25,18 @@ import queue
 import signal
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from smi_console.control.history import FrameRing
 from smi_console.control.snapshot import Snapshot
 from smi_console.errors import ModelError, SmiError, SourceError
 from smi_console.server.live import Command, SwapModel
+from smi_console.sim.task_scenes import TaskName
 from smi_console.sources.spec import SourceSpec
 from smi_console.worker import Worker
 
@@ -55,6 +58,7 @@ class LoopSpec:
         seed: the simulated operator's and the sensors' seed.
         history: frames kept here for recording.
         teleop: teleoperation enabled at start (the console starts with it off).
+        task: the demonstration whose objects the scene holds at start ("none": none).
     """
 
     model_dir: str | None = None
@@ -63,6 +67,7 @@ class LoopSpec:
     seed: int = 0
     history: int = 1500
     teleop: bool = False
+    task: TaskName = "none"
 
 
 class _Start:
@@ -85,22 +90,23 @@ def _child(spec: LoopSpec, intents: mp.Queue, out: mp.Queue, server_pid: int) ->
             support=spec.support,
             seed=spec.seed,
             teleop=spec.teleop,
+            task=spec.task,
         )
     except BaseException as exc:  # the server raises it as one clear error
         out.put(("failed", type(exc).__name__, str(exc)))
         return
     out.put(("ready", adapter.model, adapter.snapshot()))
     out.cancel_join_thread()  # at exit, do not wait to flush ticks nobody may read any more
-    loop = adapter.loop
     count = 0
 
     def publish() -> None:
         nonlocal count
         count += 1
-        stages = loop.timer.summary() if count % STAGES_EVERY == 0 else None
-        out.put(("tick", adapter.snapshot(), adapter.error, loop.lost_s, adapter.resets, stages))
+        stages = adapter.loop.timer.summary() if count % STAGES_EVERY == 0 else None
+        out.put(("tick", adapter.snapshot(), adapter.error, adapter.lost_s, adapter.resets, stages))
 
     adapter.on_tick = publish
+    adapter.on_model = lambda model: out.put(("model", model))  # a task's scene was loaded
     try:
         while os.getppid() == server_pid:
             try:
@@ -117,7 +123,10 @@ def _child(spec: LoopSpec, intents: mp.Queue, out: mp.Queue, server_pid: int) ->
                     target=lambda m=msg: adapter.submit(_loaded(m)), name="smi-model-load"
                 ).start()
             else:
-                adapter.submit(msg)
+                try:
+                    adapter.submit(msg)
+                except SmiError as exc:  # a task scene that does not build: said, loop goes on
+                    adapter.loop.last_error = f"{type(msg).__name__}: {exc}"
     finally:
         adapter.stop()
         out.put(("stopped",))
@@ -183,6 +192,7 @@ class ProcessLoop:
         self.lost_s = 0.0
         self.resets = 0
         self.stages: dict[str, dict[str, float]] = {}
+        self.on_model: Callable[[mujoco.MjModel], None] | None = None  # a task's new scene
         self._receiver = Worker("smi-loop-receiver", self._receive)
         self._receiver.start()
 
@@ -234,6 +244,11 @@ class ProcessLoop:
                 self._ended = f"the live loop's messages cannot be read ({exc}); restart serve"
                 log.exception("the live loop's receiver failed")
                 return
+            if msg[0] == "model":  # the child rebuilt its scene for another task
+                self.model = msg[1]
+                if self.on_model is not None:
+                    self.on_model(self.model)
+                continue
             if msg[0] != "tick":
                 continue
             _, snap, self._error, self.lost_s, self.resets, stages = msg

@@ -139,6 +139,7 @@ class SceneView:
         self._targets: dict[str, Any] = {}
         self._sent_pose: dict[int, np.ndarray] = {}
         self._sent_colors: dict[str, np.ndarray] = {}
+        self._lock = threading.Lock()  # the publisher against a rebuild for a new scene
         self.updates = {"pose": 0, "heat": 0}  # messages sent, for the benchmark
         self.cpu_s = {"pose": 0.0, "heat": 0.0}  # publisher-thread CPU time per kind
 
@@ -153,6 +154,7 @@ class SceneView:
             )
         self.port = int(self.server.get_port())
         self._build()
+        self._build_gui()
         self._worker.start()
         shown = "127.0.0.1" if host in ("0.0.0.0", "::", "") else host
         return f"http://{shown}:{self.port}/"
@@ -164,6 +166,17 @@ class SceneView:
             with contextlib.redirect_stdout(io.StringIO()):
                 self.server.stop()
             self.server = None
+
+    def rebuild(self, model: mujoco.MjModel) -> None:
+        """Draw ``model`` instead (the live loop loaded another task's scene)."""
+        with self._lock:
+            self.model = model
+            if self.server is None:
+                return
+            self.server.scene.reset()
+            for d in (self._bodies, self._heat, self._targets, self._sent_pose, self._sent_colors):
+                d.clear()
+            self._build()
 
     def _build(self) -> None:
         srv, m = self.server, self.model
@@ -224,7 +237,11 @@ class SceneView:
             )
             handle.on_click(self._poker(side))
             self._heat[side] = handle
-        gui = srv.gui.add_dropdown("Heatmap", options=HEAT_MODALITIES, initial_value=self.modality)
+
+    def _build_gui(self) -> None:
+        gui = self.server.gui.add_dropdown(
+            "Heatmap", options=HEAT_MODALITIES, initial_value=self.modality
+        )
         self._modality_gui = gui
 
         @gui.on_update
@@ -273,14 +290,15 @@ class SceneView:
             if view.seq != last_seq:
                 last_seq = view.seq
                 try:
-                    c0 = time.thread_time()
-                    if tick % pose_every == 0:
-                        self._update_poses(view)
-                    c1 = time.thread_time()
-                    if tick % heat_every == 0:
-                        self._update_heat(view.frames)
-                    self.cpu_s["pose"] += c1 - c0
-                    self.cpu_s["heat"] += time.thread_time() - c1
+                    with self._lock:
+                        c0 = time.thread_time()
+                        if tick % pose_every == 0:
+                            self._update_poses(view)
+                        c1 = time.thread_time()
+                        if tick % heat_every == 0:
+                            self._update_heat(view.frames)
+                        self.cpu_s["pose"] += c1 - c0
+                        self.cpu_s["heat"] += time.thread_time() - c1
                 except Exception:  # a client hiccup must not end the publisher
                     if stop.is_set():
                         return

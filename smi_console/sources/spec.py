@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from smi_console.errors import SourceError
+from smi_console.errors import ConfigError, SourceError
 
 from .base import SOURCE_KINDS, FrameSource, SourceKind
 
@@ -83,13 +83,24 @@ def open_source(spec: SourceSpec, *, scene=None, seed: int = 0, loop: bool = Tru
     raise SourceError(f"unknown source kind {spec.kind!r}")  # pragma: no cover
 
 
-def open_live(spec: SourceSpec, *, support: str = "elastomer", seed: int = 0):
-    """``(scene, source)`` for the live loop: the robot scene, and the source driving it."""
+def open_live(spec: SourceSpec, *, support: str = "elastomer", seed: int = 0, task: str = "none"):
+    """``(scene, source)`` for the live loop: the robot scene, and the source driving it.
+
+    ``task``: a demonstration's scene ("coffee", "box", "cart"; with the simulated skin
+    only: the task's operator acts through the simulated hands).
+
+    Raises:
+        ConfigError: a task scene asked for with another source.
+    """
     from .sim import build_robot_scene, build_teleop_scene
 
     if spec.kind == "sim":
-        scene = build_teleop_scene(support, seed=seed)
+        scene = build_teleop_scene(support, seed=seed, task=task)
         return scene, open_source(spec, scene=scene, seed=seed)
+    if task != "none":
+        raise ConfigError(
+            f"the {task} task's scene needs the simulated skin: serve with --source sim"
+        )
     source = open_source(spec)
     try:
         return build_robot_scene(support, seed=seed), source

@@ -77,6 +77,26 @@ class Touch(BaseModel):
     poke: int | MISSING = sometimes("the poked cell")
 
 
+class Task(BaseModel):
+    """Where the demonstration task of a task scene stands (``control.snapshot.TaskStatus``)."""
+
+    task: Literal["coffee", "box", "cart"] = Field(description="the task's name")
+    title: str = Field(description="what the task is")
+    state: Literal["loaded", "starting", "running", "taken-over", "success", "failed"] = Field(
+        description="loaded: no demo running; starting: reset, objects placed, settling; "
+        "running: the simulated operator works; taken-over: a person injected, the operator "
+        "waits; success; failed"
+    )
+    step: str = Field(description="the current step")
+    step_index: int = Field(ge=0, description="its index (0-based; = steps once all are done)")
+    steps: int = Field(ge=1, description="how many steps the task has")
+    elapsed_s: float = Field(ge=0, description="simulated time since the demo started (s)")
+    motions: int = Field(ge=0, description="contact motions the operator performed")
+    misread: int = Field(ge=0, description="of those, the ones the robot obeyed as another class")
+    seed: int = Field(description="the object placement's seed")
+    message: str = Field(description="why it failed, or what to do next")
+
+
 class LiveView(BaseModel):
     """One tick of the live loop: classifier output, commands, forces, safety, timing."""
 
@@ -103,4 +123,7 @@ class LiveView(BaseModel):
     model: str | None = Field(description="the active classifier; null when off")
     targets: dict[str, Position] = Field(
         description="commanded end-effector target positions (m, world)"
+    )
+    task: Task | None = Field(
+        description="the demonstration task of a task scene; null in the plain scene"
     )
