@@ -28,7 +28,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--classes", default=None, help="comma-separated class slugs (default: all 17)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument(
-        "--operators", default=None, help="comma-separated operator profiles (default: all)"
+        "--operators",
+        "--operator",
+        dest="operators",
+        default=None,
+        metavar="NAME|PATH.toml[,...]",
+        help="comma-separated operator profiles: built-in names (alice, bruno, chen, dana) "
+        "or operator files (docs/operators.md); default: the four built-in ones",
     )
     p.add_argument(
         "--prior-probability",

@@ -19,6 +19,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--model", help="classifier directory (default: none, nothing moves)")
     p.add_argument("--mapping", help="mapping TOML file (default: the packaged mapping.toml)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
+    p.add_argument(
+        "--operator",
+        default=None,
+        metavar="NAME|PATH.toml",
+        help="the simulated operator: a built-in profile or an operator file "
+        "(docs/operators.md); its hand performs every step, and its habits every step that "
+        "names no operator of its own (default: alice's, the default hand)",
+    )
     p.add_argument("--seed", type=int, default=0, help="operator variation and sensor noise")
     p.add_argument("--realtime", action="store_true", help="tick at wall-clock speed")
     p.add_argument("--json", action="store_true", help="print the full summary as JSON")
@@ -33,6 +41,16 @@ def run(args: argparse.Namespace) -> int:
     from smi_console.sources.sim import SimSource, build_teleop_scene
 
     steps, gap = load_script(args.script)
+    hand = None
+    if args.operator is not None:
+        from dataclasses import replace
+
+        from smi_console.sim.operators import get_operator
+
+        hand = get_operator(args.operator).hand
+        steps = [
+            replace(s, operator=args.operator) if s.operator == "default" else s for s in steps
+        ]
     classifier, name = None, None
     if args.model:
         from pathlib import Path
@@ -40,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         from smi_console.classifier.stream import StreamingClassifier
 
         classifier, name = StreamingClassifier.load(args.model), Path(args.model).name
-    scene = build_teleop_scene(args.support, seed=args.seed)
+    scene = build_teleop_scene(args.support, hand=hand, seed=args.seed)
     source = SimSource(scene, seed=args.seed)
     config = LoopConfig(mapping=MappingConfig.load(args.mapping))
     loop = TeleopLoop(scene, source, classifier, config, model_name=name)

@@ -54,7 +54,8 @@ class GenerateConfig:
             balanced over the 17 classes (61 or 62 each), or 61 each for a subset.
         classes: class slugs to generate.
         support: patch support of every trajectory.
-        operators: operator profiles, used in turn within each class.
+        operators: operator profiles, used in turn within each class: built-in names or
+            paths of operator files (``.toml``); trajectories store the profile's name.
         sides: patch geometries, used in turn within each class (trick 1).
         prior_probability: share of trajectories that start mid-way through another
             motion (trick 2); the paper does it for all.
@@ -81,14 +82,13 @@ class GenerateConfig:
     warmup: int = 40
 
     def __post_init__(self) -> None:
-        from smi_console.sim.operators import get_operator
+        from smi_console.sim.operators import check_operators
 
         parse_classes(self.classes)
         check_choice("support", self.support, SUPPORTS)
         for side in self.sides:
             check_choice("patch side", side, SIDES)
-        for op in self.operators:
-            get_operator(op)
+        check_operators(self.operators)
         if not self.classes or not self.operators or not self.sides:
             raise ConfigError("give at least one class, one operator and one patch side")
         if self.per_class is not None and self.per_class < 1:
@@ -138,7 +138,7 @@ class Job:
     index: int
     label: str
     side: Side
-    operator: str
+    operator: str  # a built-in name or an operator file's path (GenerateConfig.operators)
     seed: int
 
 
@@ -220,6 +220,8 @@ def _not_yet_stored(jobs: Sequence[Job], config: GenerateConfig, store: Any) -> 
     A generated trajectory is known by its seed (the job's, or a retry's derived one), its
     class, side, operator and support: the same job always makes the same trajectory.
     """
+    from smi_console.sim.operators import operator_name
+
     held = {
         (r.meta.seed, r.label, r.side, r.meta.operator, r.meta.support)
         for r in store.records(include_deleted=True)
@@ -228,7 +230,8 @@ def _not_yet_stored(jobs: Sequence[Job], config: GenerateConfig, store: Any) -> 
     out = []
     for job in jobs:
         seeds = [job.seed] + [_derived_seed(job.seed, a) for a in range(1, MAX_ATTEMPTS)]
-        if not any((s, job.label, job.side, job.operator, config.support) in held for s in seeds):
+        op = operator_name(job.operator)
+        if not any((s, job.label, job.side, op, config.support) in held for s in seeds):
             out.append(job)
     return out
 
@@ -274,6 +277,8 @@ def draw_schedule(
 def _simulate(
     job: Job, seed: int, attempt: int, config: GenerateConfig, performer: Any
 ) -> tuple[np.ndarray, TrajectoryMeta]:
+    from smi_console.sim.operators import operator_name
+
     schedule, noise_seed, rng = draw_schedule(job, config, seed)
     prior, params, onset = schedule.prior, schedule.params, schedule.onset
     performer.scene.reset(seed=noise_seed)
@@ -282,7 +287,7 @@ def _simulate(
         label=job.label,
         side=job.side,
         support=config.support,
-        operator=job.operator,
+        operator=operator_name(job.operator),  # a file's profile by its name, not its path
         source="sim",
         seed=seed,
         onset_step=onset,  # 0 without a prior

@@ -11,6 +11,7 @@ import numpy as np
 
 from smi_console.control.snapshot import Snapshot
 from smi_console.episodes import EpisodeMeta, EpisodeWriter
+from smi_console.sim.operators import operator_name
 from smi_console.sim.scene import Scene
 from smi_console.skin.frame import SIDES
 
@@ -31,7 +32,7 @@ class EpisodeRecorder:
         self.meta = EpisodeMeta(
             task=task.name,
             seed=config.seed,
-            operator=config.operator.profile,
+            operator=operator_name(config.operator.profile),
             model=model,
             support=config.support,
             fps=100.0,

@@ -5,11 +5,14 @@ when they start, where they put their hand, how much they tremble, which hand th
 favour); :meth:`Operator.draw` adds the trial-to-trial variation of one trajectory from a
 seeded generator. A person's two hands are not mirror images (:class:`OffHand`). Having
 distinct named operators lets cross-operator generalisation be measured (train on three,
-test on the fourth).
+test on the fourth). A lab's own operators live in TOML files
+(:mod:`smi_console.sim.operator_file`): wherever an operator name is taken, the path of
+such a file (ending in ``.toml``) is too.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -253,19 +256,54 @@ OPERATOR_NAMES: tuple[str, ...] = tuple(OPERATORS)
 
 
 def get_operator(name: str) -> Operator:
-    """The named profile; raises :class:`UnknownNameError` listing the valid names."""
+    """The named built-in profile, or the profile in an operator file (``name`` ends in
+    ``.toml``; :mod:`smi_console.sim.operator_file`, docs/operators.md).
+
+    Raises:
+        UnknownNameError: not a built-in name (the message lists the valid ones).
+        ConfigError: the file is missing, malformed or invalid (one line that says why).
+    """
+    from smi_console.sim.operator_file import is_operator_file, load_operator_file
+
+    if is_operator_file(name):
+        return load_operator_file(name)
     if name not in OPERATORS:
-        raise UnknownNameError("operator", name, OPERATOR_NAMES)
+        raise UnknownNameError("operator", name, (*OPERATOR_NAMES, "PATH.toml"))
     return OPERATORS[name]
 
 
+def operator_name(spec: str) -> str:
+    """The name a trajectory stores for an operator spec (a built-in name is its own; a
+    file's operator is named by its ``name`` key or its stem)."""
+    return spec if spec in OPERATORS else get_operator(spec).name
+
+
+def check_operators(specs: Iterable[str]) -> tuple[str, ...]:
+    """Validate operator specs (built-in names or ``.toml`` paths); returns them as given.
+
+    Raises:
+        ConfigError: two specs give different profiles of the same name (the dataset
+            could not tell their trajectories apart).
+    """
+    specs = tuple(specs)
+    seen: dict[str, tuple[str, Operator]] = {}
+    for spec in specs:
+        op = get_operator(spec)
+        first, known = seen.setdefault(op.name, (spec, op))
+        if known != op:
+            raise ConfigError(
+                f"operators {first!r} and {spec!r} are both named {op.name!r} but differ; the "
+                "dataset stores operators by name, so give each file a name of its own"
+            )
+    return specs
+
+
 def parse_operators(spec: str | None) -> tuple[str, ...]:
-    """``"alice,chen"`` → validated names; ``None`` means all profiles."""
+    """``"alice,chen"`` or ``"alice,lab/erin.toml"`` → validated specs (built-in names or
+    paths of operator files, as given); ``None`` means all built-in profiles."""
     if spec is None:
         return OPERATOR_NAMES
     names = tuple(s.strip() for s in spec.split(",") if s.strip())
-    for n in names:
-        get_operator(n)
     if not names:
-        raise UnknownNameError("operator", spec, OPERATOR_NAMES)
-    return names
+        raise UnknownNameError("operator", spec, (*OPERATOR_NAMES, "PATH.toml"))
+    return check_operators(names)

@@ -8,7 +8,7 @@ from pydantic import Field
 from smi_console.data.meta import PatchSide
 from smi_console.server import live
 from smi_console.server.routers.body import Body
-from smi_console.server.routers.deps import check_class, get_state
+from smi_console.server.routers.deps import check_class, check_operator, get_state
 from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.schemas.control import InjectQueued, PokeQueued, Queued, TeleopQueued
 from smi_console.server.state import ConsoleState
@@ -49,6 +49,7 @@ def _sides(patch: live.InjectSides) -> tuple[PatchSide, ...]:
 def inject(req: InjectRequest, state: ConsoleState = Depends(get_state)) -> InjectQueued:
     """Queue an injection; the motion becomes the default label of the next recording."""
     check_class(req.motion)
+    check_operator(req.operator)
     state.check_can_inject()
     cmd = live.Inject(
         sides=_sides(req.patch),

@@ -21,6 +21,16 @@ def check_class(slug: str) -> str:
     return slug
 
 
+def check_operator(name: str) -> str:
+    """``name`` if it is a built-in operator profile or "default", else a 422 listing them
+    (the API takes no profile files: a client must not make the server read a path)."""
+    from smi_console.sim.operators import OPERATOR_NAMES
+
+    if name != "default" and name not in OPERATOR_NAMES:
+        raise UnknownNameError("operator", name, ("default", *OPERATOR_NAMES))
+    return name
+
+
 def need(obj: object, what: str) -> None:
     """503 when a part of the console is not available."""
     if obj is None:
