@@ -34,6 +34,7 @@ from .tasks import get_task
 if TYPE_CHECKING:
     from smi_console.control.loop import TeleopLoop
 
+AFTER_STEPS_S = 3.0  # the task must hold this long after the last step, or the run failed
 Request = tuple[Literal["run", "resume", "stop", "take-over"], int]
 
 
@@ -67,6 +68,7 @@ class LiveDemo:
         self._phase: Literal["idle", "reset", "settle", "run"] = "idle"
         self._settle_until = 0.0
         self._t0 = 0.0
+        self._all_done_at: float | None = None  # when the operator ran out of steps
         steps = first.steps()
         self.status = TaskStatus(
             task=task,
@@ -94,9 +96,14 @@ class LiveDemo:
     # --- the loop's thread -----------------------------------------------------------
 
     def after_tick(self, snap: Snapshot) -> TaskStatus:
-        """Apply queued requests, then the operator's move at this tick; the new status."""
+        """The operator's move at this tick, then the queued requests (a run's reset is
+        applied by the next tick, so the objects are placed after it); the new status."""
+        self._advance(snap)
         while self._requests:
             self._apply(*self._requests.popleft(), snap)
+        return self.status
+
+    def _advance(self, snap: Snapshot) -> None:
         if self._phase == "reset":  # the reset ran in this tick: place the objects now
             scene = self.loop.scene
             seed = self.status.seed
@@ -109,7 +116,6 @@ class LiveDemo:
             self._set("running", message="")
         elif self._phase == "run" and self._run is not None:
             self._step(snap)
-        return self.status
 
     def _apply(self, kind: str, seed: int, snap: Snapshot) -> None:
         state = self.status.state
@@ -128,6 +134,7 @@ class LiveDemo:
             self.loop.submit(ResetScene())
             self.loop.submit(Teleop(enabled=True))
             self._phase = "reset"
+            self._all_done_at = None
             self.status = replace(
                 self.status,
                 state="starting",
@@ -167,6 +174,15 @@ class LiveDemo:
         elapsed = self.loop.scene.time - self._t0
         if failure is None and elapsed > run.task.time_limit_s:
             failure = f"not done within {run.task.time_limit_s:.0f} s"
+        if run.k < len(run.steps):
+            self._all_done_at = None
+        elif self._all_done_at is None:
+            self._all_done_at = view.t
+        elif failure is None and view.t - self._all_done_at > AFTER_STEPS_S:
+            failure = (
+                "the operator did every step but the task's test does not hold "
+                f"({run.task.title}): take over with Inject, or Run demo again"
+            )
         if failure is not None:
             if run.attempt is not None:
                 run.release()

@@ -10,6 +10,7 @@ import { initInject } from "./panels/inject.js";
 import { initLive } from "./panels/live.js";
 import { initPatches } from "./panels/patches.js";
 import { initStatus } from "./panels/status.js";
+import { initTask } from "./panels/task.js";
 import { initTrain } from "./panels/train.js";
 import { initView3d } from "./panels/view3d.js";
 import { publish, ui } from "./store.js";
@@ -34,6 +35,7 @@ async function main() {
   ui.layout = await get("/api/layout");
   initStatus(); initView3d(); initPatches(); initInject(); initLive();
   initData(); initTrain(); initHealth(); initKeys(); tabs();
+  await initTask();
   $("btn-export").href = url("/api/export");
   stream((m) => {
     window.__smi_last = m;
