@@ -36,6 +36,12 @@ TARGET_LATENCY_MS = 80.0
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", help="classifier directory (default: untrained paper-size model)")
     p.add_argument("--seconds", type=float, default=8.0, help="simulated seconds per loop")
+    p.add_argument(
+        "--task",
+        choices=("none", "coffee", "box", "cart"),
+        default="none",
+        help="run on a demonstration task's scene (its objects in contact and in the physics)",
+    )
 
 
 class TorchStepClassifier:
@@ -199,19 +205,23 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         model, info = load_model(args.model)
     else:
         model, info = _paper_model()
-    out: dict[str, Any] = {"model": Path(args.model).name if args.model else "untrained paper-size"}
+    task = getattr(args, "task", "none")
+    out: dict[str, Any] = {
+        "model": Path(args.model).name if args.model else "untrained paper-size",
+        "task": task,
+    }
     variants = {
         "optimised": (StreamingClassifier(model, info), IKConfig()),
         "naive": (TorchStepClassifier(model, info), IKConfig(rebuild_limits=True)),
     }
     for name, (clf, ik) in variants.items():
-        scene = build_teleop_scene()
+        scene = build_teleop_scene(task=task)
         source = SimSource(scene, seed=1)
         loop = TeleopLoop(scene, source, clf, LoopConfig(ik=ik, timing_clock="cpu"))
         out[name] = _session(loop, seconds)
         if name == "optimised":
             out["optimised_realtime"] = _realtime(loop, min(seconds, 4.0))
-            scene = build_teleop_scene()
+            scene = build_teleop_scene(task=task)
             source = SimSource(scene, seed=2)
             lat_clf = clf if args.model else OracleClassifier(source)
             loop = TeleopLoop(scene, source, lat_clf, LoopConfig())
