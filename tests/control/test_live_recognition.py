@@ -4,12 +4,11 @@ Each of the 17 motions is injected from rest into the console's live loop (the r
 scene, the simulated hands, the shipped classifier streaming both patches); the injected
 class must be the argmax within 0.5 s of the action's start (the schedule's
 ``action_frame``) and stay so to the end of a 2.5 s injection, for at least 15 of 17.
-Measured with the shipped model (trained on the soft-patch data with left-right
-differences): 15 of the 16 moving motions within 0.38 s of the action (median 0.16 s;
-pull and touch-inside settle on their class even before it), push at 0.81 s;
-no-touch is not recognised from rest (the model says pull while nothing touches: it has
-only seen no-touch after a prior motion, trick 2; the classifier issue takes it on). The
-previous model recognised 16 of 17 (no-touch after 0.94 s).
+Measured with the shipped model (the default data plus one round of trick 3: 24 no-touch
+recordings from rest): 15 of 17 within 0.5 s of the action (median 0.14 s; no-touch is
+recognised from rest), push at 0.69 s and pull at 1.83 s (a hooking pull loads ~2.5 N and
+reads as no-touch first). The previous model: 15 of 17, push at 1.07 s, no-touch never
+(it said pull while nothing touched).
 """
 
 import numpy as np
