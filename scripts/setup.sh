@@ -29,7 +29,7 @@ fi
 .venv/bin/python -m pip install -q torch==2.13.0
 .venv/bin/python -m pip install -q $target
 if [ "$dev" = 1 ]; then
-  .venv/bin/python -m pip install -q "pytest>=8" "ruff>=0.6" "httpx>=0.27" "playwright>=1.45" "ray>=2.30,<3" "schemathesis>=4.3,<5"
+  .venv/bin/python -m pip install -q "pytest>=8" "ruff==0.17.8" "httpx>=0.27" "playwright>=1.45" "ray>=2.30,<3" "schemathesis>=4.3,<5"
   # The episodes' LeRobot export (pyarrow, pandas) and LeRobot's own loader for its test
   # (docs/episodes.md): what lerobot 0.4.4's dataset module imports, in lerobot's ranges;
   # lerobot itself without its pins (torch < 2.11 would replace ours) into a folder of its

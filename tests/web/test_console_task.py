@@ -79,8 +79,10 @@ def test_a_task_runs_to_success_in_the_browser(console) -> None:
             page.click("#btn-demo")
             until(lambda s=seed: _task(page).get("seed") == s, 10, "the new run")
             state = until(
-                lambda: panel.get_attribute("data-state") in ("success", "failed")
-                and panel.get_attribute("data-state"),
+                lambda: (
+                    panel.get_attribute("data-state") in ("success", "failed")
+                    and panel.get_attribute("data-state")
+                ),
                 180,
                 "the demo's outcome",
             )
