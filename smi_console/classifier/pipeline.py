@@ -9,18 +9,28 @@ stratified_split` over the store's ids, seeded by ``config.seed``), the same
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
 from smi_console.classifier.evaluate import Metrics, evaluate_model
 from smi_console.classifier.model import ModelConfig
+from smi_console.classifier.replay import ReplayPlan, plan_replay
 from smi_console.classifier.train import Callback, Cancel, TrainConfig
 from smi_console.classifier.trainer import TrainResult, fit
+from smi_console.data.records import TrajectoryRecord
+from smi_console.data.trained import read_trained, write_trained
 from smi_console.errors import TrainingError, UnknownNameError
 from smi_console.skin.frame import Modality, Side
+
+if TYPE_CHECKING:
+    from smi_console.classifier.checkpoint import ModelInfo
+    from smi_console.classifier.model import ContactLSTM
+    from smi_console.classifier.store_io import SplitArrays
 
 
 @dataclass(frozen=True)
@@ -42,6 +52,10 @@ class TrainRequest:
         train_sides: train only on these patches' trajectories (``None``: both); the
             validation trajectories stay those of both patches, so a model trained on one
             patch can be read against one trained on both (trick 1).
+        replay: with ``init``, a quick update (:mod:`~smi_console.classifier.replay`):
+            train on the training trajectories ``init`` did not know plus this many it
+            knew, drawn per class; ``None``: on every training trajectory. A base model
+            without a record of what it knew (``trained.json``) trains on every one.
     """
 
     data: Path
@@ -54,6 +68,7 @@ class TrainRequest:
     resume: bool = False
     val_operator: str | None = None
     train_sides: tuple[Side, ...] | None = None
+    replay: int | None = None
 
 
 @dataclass(frozen=True)
@@ -65,12 +80,17 @@ class TrainOutcome:
         metrics: validation metrics (``None`` without validation trajectories).
         val_ids: store ids of the validation trajectories.
         data_hash: the store's content hash of the trajectories used.
+        replay: a quick update's plan (``None``: every training trajectory was used).
+        baseline: a warm start's base model evaluated on the same validation trajectories
+            (what the new model is compared against; ``None`` without ``init``).
     """
 
     result: TrainResult
     metrics: Metrics | None
     val_ids: tuple[int, ...]
     data_hash: str
+    replay: ReplayPlan | None = None
+    baseline: Metrics | None = None
 
 
 def train_model(
@@ -88,13 +108,20 @@ def train_model(
     """
     from smi_console.classifier.checkpoint import update_metrics
     from smi_console.classifier.store_io import load_split, write_evaluation
-    from smi_console.classifier.trainer import load_sequences_for
     from smi_console.data.store import Store
     from smi_console.skin.frame import columns_for
 
     cfg = request.config
+    plans: list[ReplayPlan] = []
+    select = _replay_selector(request, plans)
     with Store.open(request.data, readonly=True) as store:
-        data = load_split(store, request.classes, seed=cfg.seed, val_fraction=cfg.val_fraction)
+        data = load_split(
+            store,
+            request.classes,
+            seed=cfg.seed,
+            val_fraction=cfg.val_fraction,
+            select_train=select,
+        )
     if len(data.y) < 2:
         raise TrainingError(
             f"need at least 2 trajectories to train, the store {request.data} has {len(data.y)}"
@@ -122,7 +149,7 @@ def train_model(
         columns=columns_for(exclude=request.exclude),
         val_idx=val_idx,
         config=cfg,
-        model_config=request.model,
+        model_config=_layout(request),
         out_dir=request.out,
         init=request.init,
         resume=request.resume,
@@ -131,23 +158,90 @@ def train_model(
         cancel=cancel,
     )
     val = result.val_idx
-    metrics = None
+    metrics = baseline = None
     if val.size and not result.cancelled:
-        seqs = load_sequences_for(result.info, data.x[val], data.y[val])
-        metrics = evaluate_model(
-            result.model,
-            seqs,
-            request.classes,
-            [data.action_steps[i] for i in val],
-            onsets=[data.onsets[i] for i in val],
-        )
+        metrics = _evaluate(result.model, result.info, data, val, request.classes)
+        if request.init is not None:  # the base model on the same trajectories, beside it
+            from smi_console.classifier.checkpoint import load_model
+
+            base_model, base_info = load_model(request.init)
+            baseline = _evaluate(base_model, base_info, data, val, request.classes)
     val_ids = tuple(int(data.ids[i]) for i in val)
+    plan = plans[-1] if plans else None
     if request.out is not None and not result.cancelled:
+        _write_trained(request, data, val)
         extra: dict[str, object] = {"validation_ids": list(val_ids)}
+        if plan is not None:
+            extra["replay"] = {
+                "new": len(plan.new),
+                "replayed": len(plan.replayed),
+                "known": plan.known,
+            }
         if request.train_sides is not None:
             extra["train_sides"] = list(request.train_sides)
         if metrics is not None:
             write_evaluation(request.out, metrics)
             extra["validation"] = metrics.to_dict()
         update_metrics(request.out, extra)
-    return TrainOutcome(result, metrics, val_ids, data.data_hash)
+    return TrainOutcome(result, metrics, val_ids, data.data_hash, plan, baseline)
+
+
+def _replay_selector(
+    request: TrainRequest, plans: list[ReplayPlan]
+) -> Callable[[list[TrajectoryRecord]], tuple[int, ...]] | None:
+    """A quick update's choice of training trajectories (its plan appended to ``plans``),
+    or ``None``: every one (no replay asked for, or a base model without a record)."""
+    if request.replay is None or request.init is None:
+        return None
+    known = read_trained(request.init)
+    if known is None:
+        return None
+    replay, seed = int(request.replay), request.config.seed
+
+    def select(records: list[TrajectoryRecord]) -> tuple[int, ...]:
+        plans.append(plan_replay(records, known, replay, seed=seed))
+        return plans[-1].ids
+
+    return select
+
+
+def _write_trained(request: TrainRequest, data: SplitArrays, val: np.ndarray) -> None:
+    """Record what the new model knows: its training and validation trajectories, and for a
+    warm start everything its base model knew."""
+    assert request.out is not None
+    is_val = np.zeros(len(data.y), bool)
+    is_val[val] = True
+    base = read_trained(request.init) if request.init is not None else None
+    train = [k for k, v in zip(data.signals, is_val, strict=True) if not v]
+    validated = [k for k, v in zip(data.signals, is_val, strict=True) if v]
+    write_trained(request.out, [*train, *(base or ())], validated)
+
+
+def _evaluate(
+    model: ContactLSTM,
+    info: ModelInfo,
+    data: SplitArrays,
+    rows: np.ndarray,
+    classes: tuple[str, ...],
+) -> Metrics:
+    """``model``'s metrics on ``rows`` of ``data`` (its own columns of the frames)."""
+    from smi_console.classifier.trainer import load_sequences_for
+
+    seqs = load_sequences_for(info, data.x[rows], data.y[rows])
+    return evaluate_model(
+        model,
+        seqs,
+        classes,
+        [data.action_steps[i] for i in rows],
+        onsets=[data.onsets[i] for i in rows],
+    )
+
+
+def _layout(request: TrainRequest) -> ModelConfig | None:
+    """The layout to train: the request's, else a warm start's base model's (its sizes),
+    else ``None`` (the paper's)."""
+    if request.model is not None or request.init is None:
+        return request.model
+    from smi_console.classifier.checkpoint import read_info
+
+    return read_info(request.init).config

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -10,6 +10,7 @@ import numpy as np
 
 from smi_console.classifier.evaluate import Metrics
 from smi_console.classifier.plots import confusion_png
+from smi_console.data.records import TrajectoryRecord
 from smi_console.data.split import stratified_split
 from smi_console.data.store import Store
 from smi_console.errors import TrainingError
@@ -32,6 +33,7 @@ class SplitArrays:
         classes: the label order of ``y``.
         data_hash: the store's content hash of these ids.
         sides: the patch of each row.
+        signals: ``signal_sha256`` of each row (its content; ``classifier.replay``).
     """
 
     x: np.ndarray
@@ -44,6 +46,7 @@ class SplitArrays:
     classes: tuple[str, ...]
     data_hash: str
     sides: list[str] = field(default_factory=list)
+    signals: list[str] = field(default_factory=list)
 
     def val_mask(self) -> np.ndarray:
         """``(N,)`` True on the validation rows."""
@@ -66,6 +69,7 @@ class SplitArrays:
             action_steps=[self.action_steps[i] for i in pick],
             operators=[self.operators[i] for i in pick],
             sides=[self.sides[i] for i in pick],
+            signals=[self.signals[i] for i in pick] if self.signals else [],
         )
 
 
@@ -76,6 +80,7 @@ def load_split(
     seed: int = 0,
     val_fraction: float = 0.2,
     part: str = "all",
+    select_train: Callable[[list[TrajectoryRecord]], Sequence[int]] | None = None,
 ) -> SplitArrays:
     """Read the store's trajectories of ``classes`` with the stratified seeded split.
 
@@ -85,6 +90,9 @@ def load_split(
         seed: the split's seed.
         val_fraction: share of each class held out.
         part: ``all`` (train then val rows), or only ``val`` / ``train``.
+        select_train: given the training trajectories' records, the ids of those to load
+            (a quick update's new and replayed ones, :func:`~.replay.plan_replay`); the
+            validation part stays the whole split's.
     """
     classes = tuple(classes)
     records = [r for r in store.records() if r.label in classes]
@@ -94,6 +102,10 @@ def load_split(
             f"of the classes {', '.join(classes)}: generate or record some first"
         )
     split = stratified_split(records, val_fraction=val_fraction, seed=seed)
+    if select_train is not None:
+        in_train = set(split.train)
+        chosen = set(select_train([r for r in records if r.id in in_train]))
+        split = split._replace(train=sorted(i for i in split.train if i in chosen))
     ids = {"all": split.train + split.val, "val": split.val, "train": split.train}[part]
     if not ids:
         raise TrainingError(f"the {part} split is empty ({len(records)} trajectories in all)")
@@ -111,6 +123,7 @@ def load_split(
         classes=classes,
         data_hash=store.data_hash(ids),
         sides=[r.side for r in arrays.records],
+        signals=[r.signal_sha256 for r in arrays.records],
     )
 
 

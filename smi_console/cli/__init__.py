@@ -28,6 +28,7 @@ _COMMANDS: tuple[tuple[str, str], ...] = (
     ("serve", "serve"),
     ("skin", "skin"),
     ("skin-send", "skin_send"),
+    ("loop", "loop"),
     ("experiment", "experiment"),
     ("bench", "bench"),
 )

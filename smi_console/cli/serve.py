@@ -46,6 +46,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument(
+        "--operator",
+        default="default",
+        metavar="NAME|PATH.toml",
+        help="the simulated operator (a built-in name or an operator file, docs/operators.md):"
+        " its hand is the scene's and injections play its habits (--source sim)",
+    )
+    p.add_argument(
         "--task",
         choices=("none", "coffee", "box", "cart"),
         default="none",
@@ -70,6 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from smi_console.errors import ConfigError
     from smi_console.server.bootstrap import ServeOptions, build_console
     from smi_console.server.config import ServerConfig
     from smi_console.sources.spec import parse_source
@@ -87,6 +95,15 @@ def run(args: argparse.Namespace) -> int:
         loop=args.loop,
     )
     source = parse_source(args.source)
+    if args.operator != "default":
+        if source.kind != "sim":
+            raise ConfigError("--operator is the simulated operator: it needs --source sim")
+        from dataclasses import replace
+
+        from smi_console.sim.operators import get_operator
+
+        get_operator(args.operator)  # a bad name or file: one line before anything starts
+        source = replace(source, operator=args.operator)
     console = build_console(
         ServeOptions(
             config=cfg,

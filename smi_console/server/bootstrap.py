@@ -132,6 +132,10 @@ def build_console(opts: ServeOptions) -> Console:
         loop = IdleLoop(reason="simulation disabled")
         banners.append("Simulation disabled (--no-sim): frames are empty.")
     state = ConsoleState(cfg, loop, dataset=Dataset(data_dir), registry=registry, banners=banners)
+    if opts.source.kind == "sim" and opts.source.operator != "default":
+        from smi_console.sim.operators import operator_name
+
+        state.operator = operator_name(opts.source.operator)
     state.jobs = TrainingJobs(
         registry,
         priority=cfg.train_priority,

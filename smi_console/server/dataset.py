@@ -18,6 +18,7 @@ import numpy as np
 from smi_console.classes import CLASS_SLUGS
 from smi_console.data.meta import TrajectoryMeta
 from smi_console.data.records import check_tag
+from smi_console.data.trained import signal_key
 from smi_console.errors import StateConflictError, UnknownNameError
 
 T = TypeVar("T")
@@ -41,6 +42,7 @@ def record_json(rec: Any) -> dict[str, Any]:
         "created": float(m.created),
         "deleted": bool(getattr(rec, "deleted", False)),
         "steps": int(getattr(rec, "steps", 0)),
+        "key": signal_key(getattr(rec, "signal_sha256", "")),
     }
 
 

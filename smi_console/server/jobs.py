@@ -321,12 +321,16 @@ class TrainingJobs:
                 self.on_change()
                 continue
             if kind == "done":
+                payload = dict(payload or {})
+                baseline = payload.pop("baseline", None)
+                if baseline is not None:
+                    self._rebase(baseline)
                 try:
                     entry = self.registry.add(
                         out_dir,
                         version=version,
                         data_hash=data_hash,
-                        metrics=payload or {},
+                        metrics=payload,
                         note="retrain",
                     )
                     self._finish("done", version, out_dir, metrics=entry.metrics)
@@ -336,6 +340,15 @@ class TrainingJobs:
                 self._finish(kind, version, out_dir, error=payload if kind == "failed" else None)
             self._proc.join(timeout=10.0)
             return
+
+    def _rebase(self, baseline: dict[str, Any]) -> None:
+        """The comparison's baseline becomes the active model measured on the new model's
+        validation trajectories (its stored metrics are from its own split, another set of
+        trajectories once the store has grown)."""
+        with self._lock:
+            cur = self._status.get("current")
+            if cur is not None:
+                self._status["current"] = {**cur, "metrics": baseline, "same_split": True}
 
     def _finish(self, state: JobState, version: str, out_dir: Path, **kv: Any) -> None:
         if state != "done":

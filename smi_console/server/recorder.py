@@ -22,6 +22,11 @@ class RecordingInterrupted(SmiError, RuntimeError):
     """The live loop was reset during a recording (the partial trajectory is dropped)."""
 
 
+def _operator(state: ConsoleState, name: str) -> str:
+    """The name a recording stores: an injection's "default" is the console's operator."""
+    return state.operator if name == "default" else name
+
+
 def save_frames(
     state: ConsoleState,
     frames: np.ndarray,
@@ -38,7 +43,7 @@ def save_frames(
         meta = TrajectoryMeta(
             label=label,
             side=side,  # type: ignore[arg-type]
-            operator=inj.operator if inj is not None else "default",
+            operator=_operator(state, inj.operator if inj is not None else "default"),
             source="recorded",
             tags=tags,
             params=dict(params or {}),

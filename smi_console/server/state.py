@@ -62,6 +62,9 @@ class ConsoleState:
         self.viser_url: str | None = None  # set once viser is up (``/viser/`` when proxied)
         self.viser_port: int | None = None  # loopback port of viser (for the relay)
         self.last_inject: Inject | None = None
+        # the simulated operator's name: injections that name none play it, recordings
+        # store it (``SourceSpec.operator``; set by the bootstrap)
+        self.operator: str = "default"
         self.heat_modality: str = "force"  # shared by the page's 2D view and the 3D view
         self.scene_view: Any | None = None  # the 3D view, when one runs
         self.recording: dict[str, Any] | None = None

@@ -27,16 +27,17 @@ def train(
         data_dir: the dataset store (opened read-only).
         out_dir: the new model folder.
         options: ``epochs``, ``seed``, ``val_fraction``, ``base_model`` (warm start
-            folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``, ``lr``.
+            folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``, ``lr``,
+            ``replay`` (with a base model: a quick update, ``TrainRequest.replay``).
         report: receives ``epoch``, ``epochs``, ``loss``, ``train_acc``, ``val_acc``.
         cancelled: true once the user cancelled.
 
     Returns:
         Validation metrics: ``acc`` (eq. 11) beside ``ceiling`` (the share of steps at
         or after the action), ``acc_after_action`` and ``acc_last``; ``per_class`` (17
-        values, class order), ``confusion``.
+        values, class order), ``confusion``; for a warm start ``baseline``, the same of
+        the base model on the same validation trajectories; for a quick update ``replay``.
     """
-    from smi_console.classes import CLASS_SLUGS
     from smi_console.classifier.model import ModelConfig
     from smi_console.classifier.pipeline import TrainRequest, train_model
     from smi_console.classifier.train import TrainConfig
@@ -74,6 +75,7 @@ def train(
         out=Path(out_dir),
         model=model_cfg,
         init=Path(base) if base else None,
+        replay=None if options.get("replay") is None else int(options["replay"]),
     )
     outcome = train_model(request, callback=on_epoch, cancel=cancelled)
     if outcome.result.cancelled:
@@ -81,6 +83,24 @@ def train(
     m = outcome.metrics
     if m is None:  # no validation trajectories: nothing to compare
         return {"acc": None, "n_val": 0, "epochs": len(outcome.result.history)}
+    extra: dict[str, Any] = {}
+    if outcome.replay is not None:
+        extra["replay"] = _plan(outcome.replay)
+    if outcome.baseline is not None:  # the base model on the same validation trajectories
+        extra["baseline"] = {**_summary(outcome.baseline), "n_val": len(outcome.val_ids)}
+    return {
+        **_summary(m),
+        "n_val": len(outcome.val_ids),
+        "epochs": len(outcome.result.history),
+        "data_hash": outcome.data_hash,
+        "seconds": float(outcome.result.seconds),
+        **extra,
+    }
+
+
+def _summary(m: Any) -> dict[str, Any]:
+    from smi_console.classes import CLASS_SLUGS
+
     return {
         "acc": float(m.acc),
         "ceiling": float(m.ceiling),
@@ -88,7 +108,8 @@ def train(
         "acc_last": float(m.acc_last),
         "per_class": [m.per_class_acc.get(c) for c in CLASS_SLUGS],
         "confusion": m.confusion,
-        "n_val": len(outcome.val_ids),
-        "epochs": len(outcome.result.history),
-        "data_hash": outcome.data_hash,
     }
+
+
+def _plan(plan: Any) -> dict[str, int]:
+    return {"new": len(plan.new), "replayed": len(plan.replayed), "known": plan.known}

@@ -97,10 +97,14 @@ class SimSource:
     Args:
         scene: the scene (the live loop steps it; this source only moves the hands).
         seed: seed of the per-injection variation of the operator.
+        operator: whose habits an injection plays when it names no operator (or names
+            this one): a built-in name or an operator file; "default": the first
+            built-in operator.
     """
 
-    def __init__(self, scene: Scene, seed: int = 0) -> None:
+    def __init__(self, scene: Scene, seed: int = 0, operator: str = "default") -> None:
         self.scene = scene
+        self.operator = get_operator(OPERATOR_NAMES[0] if operator == "default" else operator)
         self.sides: tuple[Side, ...] = scene.sides
         self.hands = {s: Hand(scene.model, hand_name(s)) for s in self.sides}
         self._mount = {
@@ -121,7 +125,8 @@ class SimSource:
             return True
         if isinstance(intent, Inject):
             get_motion(intent.motion)
-            name = OPERATOR_NAMES[0] if intent.operator == "default" else intent.operator
+            own = intent.operator in ("default", self.operator.name)
+            profile = self.operator if own else get_operator(intent.operator)
             end = float("inf") if intent.hold else t + float(intent.duration_s)
             for side in intent.sides:
                 check_choice("patch side", side, self.sides)
@@ -130,7 +135,7 @@ class SimSource:
             drawn = {}
             for side in intent.sides:
                 self._rng.bit_generator.state = state
-                params = get_operator(name).draw(self._rng, side)
+                params = profile.draw(self._rng, side)
                 drawn[side] = replace(params, force=params.force * float(intent.force))
             for side in intent.sides:
                 self.play(side, Schedule(intent.motion, drawn[side]), self._rng, t, end)

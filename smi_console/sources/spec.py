@@ -25,10 +25,15 @@ class SourceSpec:
     Attributes:
         kind: which source.
         target: its path or address (empty for ``sim``).
+        operator: for ``sim``, the simulated operator: a built-in name or an operator
+            file (``PATH.toml``); its hand is the scene's, and injections that name no
+            operator play its habits ("default": the first built-in's habits on the
+            default hand).
     """
 
     kind: SourceKind
     target: str = ""
+    operator: str = "default"
 
     def __str__(self) -> str:
         if self.kind == "sim":
@@ -66,7 +71,7 @@ def open_source(spec: SourceSpec, *, scene=None, seed: int = 0, loop: bool = Tru
 
         if scene is None:
             raise SourceError("the simulated source needs its scene (open_live builds it)")
-        return SimSource(scene, seed=seed)
+        return SimSource(scene, seed=seed, operator=spec.operator)
     if spec.kind == "replay":
         from .replay import open_replay
 
@@ -95,7 +100,12 @@ def open_live(spec: SourceSpec, *, support: str = "elastomer", seed: int = 0, ta
     from .sim import build_robot_scene, build_teleop_scene
 
     if spec.kind == "sim":
-        scene = build_teleop_scene(support, seed=seed, task=task)
+        hand = None
+        if spec.operator != "default":
+            from smi_console.sim.operators import get_operator
+
+            hand = get_operator(spec.operator).hand
+        scene = build_teleop_scene(support, hand=hand, seed=seed, task=task)
         return scene, open_source(spec, scene=scene, seed=seed)
     if task != "none":
         raise ConfigError(

@@ -440,3 +440,38 @@ def test_the_schema_declares_the_errors_the_api_gives_and_they_match(
     r = client.get("/api/trajectories/9999")
     assert r.status_code == 404
     ErrorBody.model_validate(r.json())
+
+
+def test_the_list_marks_recordings_new_since_the_active_model(
+    client: TestClient, console_state: ConsoleState, tmp_path
+) -> None:
+    from smi_console.data.trained import write_trained
+    from tests.server.conftest import learnable_trajectories
+
+    ds = console_state.dataset
+    ds.call(lambda s: s.append_many(learnable_trajectories(("push", "pull"), 2)))
+    items = client.get("/api/trajectories").json()["items"]
+    assert all(it["new"] is None for it in items)  # no active model: unknown
+    model = tiny_model(tmp_path / "m")
+    known = [it for it in items if it["label"] == "push"]
+    write_trained(model, [it["key"] for it in known[:1]], [it["key"] for it in known[1:]])
+    reg = console_state.registry
+    reg.activate(reg.add(model, copy=True).version)
+    items = client.get("/api/trajectories").json()["items"]
+    assert {it["id"]: it["new"] for it in items} == {
+        it["id"]: it["label"] != "push" for it in items
+    }
+    assert len({it["key"] for it in items}) == 4 and all(len(it["key"]) == 16 for it in items)
+    listing = client.get("/api/trajectories", params={"limit": 1}).json()
+    assert listing["total"] == 4 and len(listing["items"]) == 1
+
+
+def test_inject_accepts_the_consoles_own_operator(
+    client: TestClient, console_state: ConsoleState
+) -> None:
+    body = {"motion": "push", "operator": "erin"}
+    r = client.post("/api/inject", json=body)
+    assert r.status_code == 422 and "erin" in r.json()["detail"]
+    console_state.operator = "erin"  # serve --operator docs/operators/erin.toml
+    assert client.post("/api/inject", json=body).status_code == 200
+    assert client.get("/api/meta").json()["operators"][0] == "erin"

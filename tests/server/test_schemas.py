@@ -170,7 +170,8 @@ def test_the_answers_keep_every_key_the_console_builds(
         assert not _key_diffs(client.get("/api/record").json(), state.recording)
         listed = client.get("/api/trajectories").json()
         assert listed["total"] == 2
-        assert not _key_diffs(listed["items"], state.dataset.list())
+        # the list adds "new" (not known to the active model) to each stored record
+        assert not _key_diffs(listed["items"], [{**r, "new": None} for r in state.dataset.list()])
         one = client.get(f"/api/trajectories/{listed['items'][0]['id']}").json()
         assert not _key_diffs(one["record"], state.dataset.get(listed["items"][0]["id"])[1])
         tips = client.get("/api/suggestions").json()["items"]

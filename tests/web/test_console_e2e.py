@@ -357,6 +357,9 @@ class Flow:
             assert page.locator(f"{cm} table.cm tr").count() in (0, 18)
         assert page.locator("#cm-new table.cm tr").count() == 18
         assert "pp" in page.inner_text("#tr-compare")
+        # which classes activating would make worse, said before the button
+        worse = page.inner_text("#tr-worse")
+        assert "worse" in worse and "validation" in worse
         self.job = self.state.jobs.status()
         self.shot("06-trained")
         page.click("#btn-activate-new")

@@ -49,7 +49,7 @@ def _sides(patch: live.InjectSides) -> tuple[PatchSide, ...]:
 def inject(req: InjectRequest, state: ConsoleState = Depends(get_state)) -> InjectQueued:
     """Queue an injection; the motion becomes the default label of the next recording."""
     check_class(req.motion)
-    check_operator(req.operator)
+    check_operator(req.operator, state.operator)
     state.check_can_inject()
     cmd = live.Inject(
         sides=_sides(req.patch),

@@ -21,13 +21,15 @@ def check_class(slug: str) -> str:
     return slug
 
 
-def check_operator(name: str) -> str:
-    """``name`` if it is a built-in operator profile or "default", else a 422 listing them
-    (the API takes no profile files: a client must not make the server read a path)."""
+def check_operator(name: str, console_operator: str = "default") -> str:
+    """``name`` if it is a built-in operator profile, "default" or the console's own
+    operator (``serve --operator``), else a 422 listing them (the API takes no profile
+    files: a client must not make the server read a path)."""
     from smi_console.sim.operators import OPERATOR_NAMES
 
-    if name != "default" and name not in OPERATOR_NAMES:
-        raise UnknownNameError("operator", name, ("default", *OPERATOR_NAMES))
+    valid = dict.fromkeys(("default", console_operator, *OPERATOR_NAMES))
+    if name not in valid:
+        raise UnknownNameError("operator", name, tuple(valid))
     return name
 
 

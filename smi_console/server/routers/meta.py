@@ -69,14 +69,16 @@ def status(state: ConsoleState = Depends(get_state)) -> Status:
 
 
 @router.get("/meta", summary="Classes, commands, operators, rates")
-def meta() -> Meta:
-    """Constants the page builds its controls from."""
+def meta(state: ConsoleState = Depends(get_state)) -> Meta:
+    """Constants the page builds its controls from (``operators``: the console's own
+    operator first when ``serve --operator`` named one)."""
+    own = [] if state.operator == "default" else [state.operator]
     return Meta(
         classes=list(CLASS_SLUGS),
         class_names=[display_name(c) for c in CLASS_SLUGS],
         commands=list(COMMAND_NAMES),
         command_saturation=[float(v) for v in MappingConfig.load().saturations],
-        operators=operator_names(),
+        operators=list(dict.fromkeys([*own, *operator_names()])),
         channels=list(CHANNELS),
         rate_hz=RATE_HZ,
         trajectory_steps=TRAJECTORY_STEPS,

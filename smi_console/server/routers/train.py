@@ -13,6 +13,9 @@ from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.schemas.train import JobStatus
 from smi_console.server.state import ConsoleState
 
+# known trajectories a quick update replays (docs/results/iterative-loop.md)
+QUICK_REPLAY = 200
+
 router = APIRouter(prefix="/api", tags=["train"], responses=ERROR_RESPONSES)
 
 
@@ -30,6 +33,14 @@ class TrainRequest(Body):
     )
     hidden: int | None = Field(None, ge=4, le=1024, description="LSTM size when not fine-tuning")
     lr: float | None = Field(None, gt=0.0, le=1.0, description="learning rate (default: preset)")
+    replay: int | None = Field(
+        QUICK_REPLAY,
+        ge=0,
+        le=100_000,
+        description="when fine-tuning, a quick update: train on the trajectories new since the "
+        "active model plus this many it knew (replayed against forgetting); null: on every "
+        "trajectory (a full fine-tune)",
+    )
 
 
 @router.post("/train", summary="Start a retrain on the current dataset (409 if one runs)")
@@ -40,6 +51,8 @@ def start(req: TrainRequest, state: ConsoleState = Depends(get_state)) -> JobSta
         opts = req.model_dump()
         act = state.registry.active() if state.registry is not None else None
         opts["base_model"] = act.path if (act is not None and req.fine_tune) else None
+        if opts["base_model"] is None:
+            opts["replay"] = None  # a fresh model learns from every trajectory
         if req.preset == "quick" and opts["base_model"] is None:
             opts.update(hidden=req.hidden or 32, optimizer="adam", batch_size=8)
             opts["lr"] = req.lr or 1e-2

@@ -10,6 +10,8 @@ from fastapi import APIRouter, Depends, Path, Query
 from pydantic import Field
 
 from smi_console.classes import CLASS_SLUGS
+from smi_console.data.trained import read_trained
+from smi_console.errors import ModelError
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, get_state, need
 from smi_console.server.routers.errors import ERROR_RESPONSES
@@ -58,7 +60,22 @@ def list_trajectories(
         include_deleted=include_deleted,
     )  # fmt: skip
     rows.sort(key=lambda r: r["id"], reverse=True)
-    return TrajectoryList.model_validate({"total": len(rows), "items": rows[:limit]})
+    total, rows = len(rows), rows[:limit]
+    known = _known(state)
+    for r in rows:
+        r["new"] = None if known is None else r["key"] not in known
+    return TrajectoryList.model_validate({"total": total, "items": rows})
+
+
+def _known(state: ConsoleState) -> frozenset[str] | None:
+    """What the active model knew (its ``trained.json``), or ``None``."""
+    act = state.registry.active() if state.registry is not None else None
+    if act is None:
+        return None
+    try:
+        return read_trained(act.path)
+    except ModelError:
+        return None
 
 
 @router.get("/trajectories/{trajectory_id}", summary="One trajectory with its frames")

@@ -7,6 +7,14 @@ from pydantic import MISSING, BaseModel, ConfigDict, Field
 from smi_console.server.schemas.base import sometimes
 
 
+class ReplayCounts(BaseModel):
+    """What a quick update trained on (``classifier.replay.ReplayPlan``)."""
+
+    new: int = Field(description="training trajectories the base model did not know")
+    replayed: int = Field(description="known ones drawn for replay")
+    known: int = Field(description="known training trajectories there were to draw from")
+
+
 class ModelMetrics(BaseModel):
     """Validation metrics of a model, as the page compares them.
 
@@ -32,6 +40,10 @@ class ModelMetrics(BaseModel):
     n_val: int | MISSING = sometimes("validation trajectories (a retrain's result)")
     epochs: int | MISSING = sometimes("epochs trained")
     data_hash: str | MISSING = sometimes("hash of the data trained on (a retrain's result)")
+    seconds: float | MISSING = sometimes("the retrain's training time (a retrain's result)")
+    replay: ReplayCounts | MISSING = sometimes(
+        "a quick update's trajectories: new since the base model, replayed, known"
+    )
 
 
 class ModelEntry(BaseModel):

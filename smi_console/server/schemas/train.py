@@ -57,10 +57,18 @@ class TrainOptions(BaseModel):
 
 
 class CurrentModel(BaseModel):
-    """The model that was active when the retrain started (the comparison's baseline)."""
+    """The model that was active when the retrain started (the comparison's baseline).
+
+    While the retrain runs, ``metrics`` are the ones registered with it; once a warm start
+    is done, they are its measurement on the new model's validation trajectories
+    (``same_split``), so the two columns of the comparison read the same trajectories.
+    """
 
     version: str
     metrics: ModelMetrics
+    same_split: bool | MISSING = sometimes(
+        "true: measured on the new model's validation trajectories"
+    )
 
 
 class JobStatus(BaseModel):

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, Field
+from pydantic import MISSING, BaseModel, Field
 
 from smi_console.data.meta import PatchSide, Source, Support
+from smi_console.server.schemas.base import sometimes
 
 
 class TrajectoryRecord(BaseModel):
@@ -24,6 +25,11 @@ class TrajectoryRecord(BaseModel):
     created: float = Field(description="seconds since the epoch")
     deleted: bool = Field(description="soft-deleted (undoable)")
     steps: int = Field(description="number of frames")
+    key: str = Field(description="content key: the first 16 hex digits of the signals' SHA-256")
+    new: bool | None | MISSING = sometimes(
+        "the list only: not known to the active model (it neither trained nor validated on "
+        "it); null when the active model has no record of what it knew"
+    )
 
 
 class TrajectoryList(BaseModel):

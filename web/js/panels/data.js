@@ -26,8 +26,9 @@ function classOptions(selected) {
 }
 
 function trajectoryRow(r) {
-  return el("tr", { dataset: { id: r.id } },
-    el("td", {}, r.id),
+  // "new": the active model never saw it (not in its trained.json): a retrain would learn it
+  return el("tr", { dataset: { id: r.id }, class: r.new ? "new-since-model" : "" },
+    el("td", {}, r.id, r.new ? el("span", { class: "badge-new", title: "new since the active model: it neither trained nor validated on this recording" }, "new") : null),
     el("td", {}, el("select", { class: "relabel" }, classOptions(r.label))),
     el("td", {}, r.side), el("td", {}, r.operator), el("td", {}, r.source),
     el("td", { class: "tags" }, r.tags.map((t) => el("span", { class: "tag" }, t,

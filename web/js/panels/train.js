@@ -48,6 +48,15 @@ function renderResult(job) {
     .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])), key === "ceiling" ? el("td") : change(cur[key], neu[key]))));
   names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])), change(pcur[i], pnew[i]))));
   fill($("tr-compare"), rows);
+  // Which classes the new model gets worse (per-class ACC on the same trajectories).
+  const worse = names.map((n, i) => [ui.meta.class_names[i], pcur[i], pnew[i]])
+    .filter(([, a, b]) => a != null && b != null && b < a - 0.005)
+    .sort((x, y) => (x[2] - x[1]) - (y[2] - y[1]));
+  const same = job.current && job.current.same_split ? "both on the new model's validation trajectories" : "each on its own validation split";
+  $("tr-worse").textContent = (worse.length
+    ? `Activating makes ${worse.length} class${worse.length > 1 ? "es" : ""} worse: ` + worse.map(([n, a, b]) => `${n} ${(100 * (b - a)).toFixed(1)} pts`).join(", ")
+    : "No class gets worse.") + ` (${same})`;
+  $("btn-activate-new").textContent = worse.length ? `Activate new model (${worse.length} worse)` : "Activate new model";
   const labels = ui.meta.class_names;
   fill($("cm-current"), confusionTable(cur.confusion, labels));
   fill($("cm-new"), confusionTable(neu.confusion, labels));

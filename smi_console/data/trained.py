@@ -1,0 +1,63 @@
+"""Which trajectories a model knew, by content: the ``trained.json`` of a model folder.
+
+:func:`~smi_console.classifier.pipeline.train_model` writes the content keys (the first
+16 hex digits of each trajectory's ``signal_sha256``) of the trajectories a model trained
+and validated on (for a warm start, with everything its base model knew). Content, not
+store ids: a copy of a store, or another store holding the same recordings, gives a
+trajectory the same key, and a store's ids say nothing about a model trained elsewhere.
+A quick update (:mod:`smi_console.classifier.replay`) trains on what its base did not
+know; the console's Data tab marks those recordings as new.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from pathlib import Path
+
+from smi_console.errors import ModelError
+
+TRAINED_FILE = "trained.json"
+KEY_DIGITS = 16  # 64 bits of the SHA-256: a collision among 10^5 trajectories ~ 3e-10
+
+
+def signal_key(sha256: str) -> str:
+    """The content key of a trajectory (a prefix of its signals' SHA-256)."""
+    return sha256[:KEY_DIGITS]
+
+
+def write_trained(model_dir: str | Path, train: Iterable[str], val: Iterable[str]) -> Path:
+    """Write ``trained.json`` (the keys of the training and the validation trajectories,
+    given as ``signal_sha256`` values or keys) into ``model_dir``, atomically."""
+    path = Path(model_dir) / TRAINED_FILE
+    body = {
+        "format": "smi-trained/1",
+        "key": f"signal_sha256[:{KEY_DIGITS}]",
+        "train": sorted({signal_key(s) for s in train}),
+        "val": sorted({signal_key(s) for s in val}),
+    }
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(body, separators=(",", ":")) + "\n")
+    tmp.replace(path)
+    return path
+
+
+def read_trained(model_dir: str | Path, part: str = "all") -> frozenset[str] | None:
+    """The keys a model trained (``part="train"``), validated (``"val"``) or either
+    (``"all"``) on; ``None`` when its folder has no record (a model from before it).
+
+    Raises:
+        ModelError: the file exists but is not such a record.
+    """
+    path = Path(model_dir) / TRAINED_FILE
+    if not path.is_file():
+        return None
+    parts = ("train", "val") if part == "all" else (part,)
+    try:
+        body = json.loads(path.read_text())
+        return frozenset(str(k) for p in parts for k in body[p])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ModelError(
+            f"{path} is not a record of trained trajectories ({exc}); delete it to treat "
+            "every trajectory as new"
+        ) from exc

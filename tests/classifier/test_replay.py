@@ -1,0 +1,112 @@
+"""Quick updates: which trajectories a warm start trains on, and the record of what a model
+knew (classifier/replay.py, the pipeline's ``replay``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smi_console.classes import CLASS_SLUGS
+from smi_console.classifier.model import ModelConfig
+from smi_console.classifier.pipeline import TrainRequest, train_model
+from smi_console.classifier.replay import plan_replay
+from smi_console.classifier.train import TrainConfig
+from smi_console.data.meta import TrajectoryMeta
+from smi_console.data.records import TrajectoryRecord
+from smi_console.data.store import Store
+from smi_console.data.trained import TRAINED_FILE, read_trained, signal_key, write_trained
+from smi_console.errors import ModelError
+from tests.server.conftest import learnable_trajectories
+
+TINY = ModelConfig(encoder=(8,), hidden=8, classifier=(8,), predictor=(8,))
+
+
+def _record(i: int, label: str) -> TrajectoryRecord:
+    return TrajectoryRecord(i, TrajectoryMeta(label=label, side="right"), signal_sha256=f"{i:016x}" + "0" * 48)
+
+
+def test_plan_replay_splits_new_from_known_and_draws_per_class() -> None:
+    train = [_record(i, "push" if i % 2 else "pull") for i in range(1, 41)]
+    known = frozenset(signal_key(r.signal_sha256) for r in train[:30])
+    plan = plan_replay(train, known, 10, seed=3)
+    assert plan.new == tuple(range(31, 41))
+    assert plan.known == 30
+    assert len(plan.replayed) == 10 and set(plan.replayed) <= set(range(1, 31))
+    labels = [train[i - 1].label for i in plan.replayed]
+    assert labels.count("push") == labels.count("pull") == 5  # stratified
+    assert plan_replay(train, known, 10, seed=3) == plan  # seeded
+    assert plan_replay(train, known, 10, seed=4).replayed != plan.replayed
+    assert plan.ids == tuple(sorted(plan.new + plan.replayed))
+    assert plan_replay(train, known, 0).replayed == ()
+    assert len(plan_replay(train, known, 1000).replayed) == 30  # never more than known
+    with pytest.raises(ValueError, match="replay"):
+        plan_replay(train, known, -1)
+
+
+def test_trained_record_round_trip_and_bad_file(tmp_path: Path) -> None:
+    assert read_trained(tmp_path) is None
+    write_trained(tmp_path, ["a" * 64, "b" * 64], ["c" * 64])
+    assert read_trained(tmp_path) == {"a" * 16, "b" * 16, "c" * 16}
+    (tmp_path / TRAINED_FILE).write_text("{not json")
+    with pytest.raises(ModelError, match="not a record of trained trajectories"):
+        read_trained(tmp_path)
+
+
+def _store(path: Path, per_class: int, seed: int) -> Store:
+    store = Store.create(path)
+    store.append_many(learnable_trajectories(CLASS_SLUGS, per_class, seed=seed))
+    return store
+
+
+def test_quick_update_trains_on_new_plus_replay_and_compares_on_the_same_split(
+    tmp_path: Path,
+) -> None:
+    with _store(tmp_path / "data", 4, seed=0) as store:
+        first_ids = [r.id for r in store.records()]
+    cfg = TrainConfig(epochs=1, batch_size=16, progress=False, threads=1)
+    base = train_model(
+        TrainRequest(data=tmp_path / "data", config=cfg, out=tmp_path / "base", model=TINY)
+    )
+    known = read_trained(tmp_path / "base")
+    with Store.open(tmp_path / "data", readonly=True) as store:
+        keys = {r.id: signal_key(r.signal_sha256) for r in store.records()}
+    assert known == set(keys.values())  # train and validation trajectories, by content
+    assert json.loads((tmp_path / "base" / TRAINED_FILE).read_text())["val"] == sorted(
+        keys[i] for i in base.val_ids
+    )
+    with Store.open(tmp_path / "data") as store:  # a later round's recordings
+        store.append_many(learnable_trajectories(CLASS_SLUGS[:3], 3, seed=1))
+        new_ids = sorted(set(r.id for r in store.records()) - set(first_ids))
+    update = train_model(
+        TrainRequest(
+            data=tmp_path / "data",
+            config=cfg,
+            out=tmp_path / "update",
+            init=tmp_path / "base",
+            replay=5,
+        )
+    )
+    plan = update.replay
+    assert plan is not None
+    val = set(update.val_ids)
+    assert set(plan.new) == set(new_ids) - val  # every new training trajectory, no other
+    assert len(plan.replayed) >= 5 and set(plan.replayed) <= set(first_ids)
+    assert len(update.result.train_idx) == len(plan.new) + len(plan.replayed)
+    assert update.baseline is not None and update.metrics is not None
+    assert update.baseline.n_trajectories == update.metrics.n_trajectories == len(val)
+    model_json = json.loads((tmp_path / "update" / "model.json").read_text())
+    assert model_json["metrics"]["replay"] == {
+        "new": len(plan.new),
+        "replayed": len(plan.replayed),
+        "known": plan.known,
+    }
+    assert read_trained(tmp_path / "update") >= known  # it knows what its base knew
+    full = train_model(
+        TrainRequest(data=tmp_path / "data", config=cfg, init=tmp_path / "base", replay=None)
+    )
+    assert full.replay is None
+    assert len(full.result.train_idx) == len(first_ids) + len(new_ids) - len(full.val_ids)
+    assert np.isfinite(full.metrics.acc)
