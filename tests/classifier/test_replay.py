@@ -25,7 +25,9 @@ TINY = ModelConfig(encoder=(8,), hidden=8, classifier=(8,), predictor=(8,))
 
 
 def _record(i: int, label: str) -> TrajectoryRecord:
-    return TrajectoryRecord(i, TrajectoryMeta(label=label, side="right"), signal_sha256=f"{i:016x}" + "0" * 48)
+    return TrajectoryRecord(
+        i, TrajectoryMeta(label=label, side="right"), signal_sha256=f"{i:016x}" + "0" * 48
+    )
 
 
 def test_plan_replay_splits_new_from_known_and_draws_per_class() -> None:
