@@ -5,6 +5,10 @@
 same wherever it was trained: the same stored split (:func:`smi_console.data.split.
 stratified_split` over the store's ids, seeded by ``config.seed``), the same
 :func:`~smi_console.classifier.trainer.fit`, the same metrics beside the data's ceiling.
+A warm start from a model with a record of what it knew (``trained.json``) keeps that
+model's roles: what it trained on stays training data, what it validated on stays
+validation data, and only new trajectories take their role from the split; the base
+model is evaluated beside the new one on the same validation trajectories.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
+from smi_console.classifier.compare import Comparison, compare
 from smi_console.classifier.evaluate import Metrics, evaluate_model
 from smi_console.classifier.model import ModelConfig
 from smi_console.classifier.replay import ReplayPlan, plan_replay
@@ -81,8 +86,9 @@ class TrainOutcome:
         val_ids: store ids of the validation trajectories.
         data_hash: the store's content hash of the trajectories used.
         replay: a quick update's plan (``None``: every training trajectory was used).
-        baseline: a warm start's base model evaluated on the same validation trajectories
-            (what the new model is compared against; ``None`` without ``init``).
+        comparison: a warm start's base model beside the new one on the same validation
+            trajectories, and the verdict (:mod:`~smi_console.classifier.compare`;
+            ``None`` without ``init``).
     """
 
     result: TrainResult
@@ -90,7 +96,7 @@ class TrainOutcome:
     val_ids: tuple[int, ...]
     data_hash: str
     replay: ReplayPlan | None = None
-    baseline: Metrics | None = None
+    comparison: Comparison | None = None
 
 
 def train_model(
@@ -121,6 +127,7 @@ def train_model(
             seed=cfg.seed,
             val_fraction=cfg.val_fraction,
             select_train=select,
+            roles=_roles(request),
         )
     if len(data.y) < 2:
         raise TrainingError(
@@ -158,14 +165,11 @@ def train_model(
         cancel=cancel,
     )
     val = result.val_idx
-    metrics = baseline = None
+    metrics = comparison = None
     if val.size and not result.cancelled:
         metrics = _evaluate(result.model, result.info, data, val, request.classes)
         if request.init is not None:  # the base model on the same trajectories, beside it
-            from smi_console.classifier.checkpoint import load_model
-
-            base_model, base_info = load_model(request.init)
-            baseline = _evaluate(base_model, base_info, data, val, request.classes)
+            comparison = _compare(request, result, data, val, metrics)
     val_ids = tuple(int(data.ids[i]) for i in val)
     plan = plans[-1] if plans else None
     if request.out is not None and not result.cancelled:
@@ -183,7 +187,7 @@ def train_model(
             write_evaluation(request.out, metrics)
             extra["validation"] = metrics.to_dict()
         update_metrics(request.out, extra)
-    return TrainOutcome(result, metrics, val_ids, data.data_hash, plan, baseline)
+    return TrainOutcome(result, metrics, val_ids, data.data_hash, plan, comparison)
 
 
 def _replay_selector(
@@ -245,3 +249,51 @@ def _layout(request: TrainRequest) -> ModelConfig | None:
     from smi_console.classifier.checkpoint import read_info
 
     return read_info(request.init).config
+
+
+def _roles(request: TrainRequest) -> tuple[frozenset[str], frozenset[str]] | None:
+    """A warm start's base model's trained and validated keys (they keep their roles in
+    the grown store), or ``None``: no warm start, or a base without a record."""
+    if request.init is None:
+        return None
+    trained = read_trained(request.init, "train")
+    validated = read_trained(request.init, "val")
+    return None if trained is None or validated is None else (trained, validated)
+
+
+def _compare(
+    request: TrainRequest, result: TrainResult, data: SplitArrays, val: np.ndarray, new: Metrics
+) -> Comparison:
+    """The new model beside its base on the validation rows (known vs new since the base);
+    one forward pass per model, the parts' metrics from its predictions."""
+    from smi_console.classifier.checkpoint import load_model
+    from smi_console.classifier.evaluate import compute_metrics, predict
+    from smi_console.classifier.trainer import load_sequences_for
+    from smi_console.data.trained import signal_key
+
+    assert request.init is not None
+    known = read_trained(request.init)  # None: no record, every row counts as known
+    is_new = np.array(
+        [known is not None and signal_key(data.signals[i]) not in known for i in val],
+        dtype=bool,
+    )
+    models = {"base": load_model(request.init), "new": (result.model, result.info)}
+    seqs = {
+        k: load_sequences_for(info, data.x[val], data.y[val]) for k, (_, info) in models.items()
+    }
+    preds = {k: predict(models[k][0], seqs[k]) for k in models}
+    pos = {int(r): k for k, r in enumerate(val)}
+
+    def evaluate(which: str, rows: np.ndarray) -> Metrics:
+        if which == "new" and rows.size == val.size:
+            return new
+        at = np.array([pos[int(r)] for r in rows], dtype=np.int64)
+        return compute_metrics(
+            preds[which][at],
+            seqs[which].subset(at),
+            request.classes,
+            [data.action_steps[i] for i in rows],
+            onsets=[data.onsets[i] for i in rows],
+        )
+
+    return compare(new, evaluate, val, is_new)

@@ -11,8 +11,9 @@ import numpy as np
 from smi_console.classifier.evaluate import Metrics
 from smi_console.classifier.plots import confusion_png
 from smi_console.data.records import TrajectoryRecord
-from smi_console.data.split import stratified_split
+from smi_console.data.split import Split, stratified_split
 from smi_console.data.store import Store
+from smi_console.data.trained import signal_key
 from smi_console.errors import TrainingError
 
 
@@ -81,6 +82,7 @@ def load_split(
     val_fraction: float = 0.2,
     part: str = "all",
     select_train: Callable[[list[TrajectoryRecord]], Sequence[int]] | None = None,
+    roles: tuple[frozenset[str], frozenset[str]] | None = None,
 ) -> SplitArrays:
     """Read the store's trajectories of ``classes`` with the stratified seeded split.
 
@@ -93,6 +95,12 @@ def load_split(
         select_train: given the training trajectories' records, the ids of those to load
             (a quick update's new and replayed ones, :func:`~.replay.plan_replay`); the
             validation part stays the whole split's.
+        roles: a warm start's base model's ``(trained, validated)`` content keys
+            (:func:`~smi_console.data.trained.read_trained`): a trajectory it trained on
+            stays a training one and one it validated on a validation one, whatever the
+            grown store's split says; only the others take their role from the split. So
+            neither model is validated on what it trained on, and the two are compared
+            on the same unseen trajectories.
     """
     classes = tuple(classes)
     records = [r for r in store.records() if r.label in classes]
@@ -102,6 +110,8 @@ def load_split(
             f"of the classes {', '.join(classes)}: generate or record some first"
         )
     split = stratified_split(records, val_fraction=val_fraction, seed=seed)
+    if roles is not None:
+        split = _keep_roles(records, split, roles)
     if select_train is not None:
         in_train = set(split.train)
         chosen = set(select_train([r for r in records if r.id in in_train]))
@@ -125,6 +135,20 @@ def load_split(
         sides=[r.side for r in arrays.records],
         signals=[r.signal_sha256 for r in arrays.records],
     )
+
+
+def _keep_roles(
+    records: Sequence[TrajectoryRecord], split: Split, roles: tuple[frozenset[str], frozenset[str]]
+) -> Split:
+    trained, validated = roles
+    in_val = set(split.val)
+    train: list[int] = []
+    val: list[int] = []
+    for r in records:
+        key = signal_key(r.signal_sha256)
+        to_val = key in validated or (key not in trained and r.id in in_val)
+        (val if to_val else train).append(r.id)
+    return Split(sorted(train), sorted(val))
 
 
 def write_evaluation(out_dir: str | Path, metrics: Metrics) -> dict[str, Path]:

@@ -27,7 +27,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     s.add_argument("--rounds", type=int, default=3, help="rounds (default 3)")
     s.add_argument("--per-round", type=int, default=17, help="recordings per round (K)")
     s.add_argument("--test-per-class", type=int, default=4, help="held-out trajectories per class")
-    s.add_argument("--epochs", type=int, default=20, help="epochs of each retrain")
+    s.add_argument(
+        "--epochs", type=int, default=None, help="epochs of each retrain (default: the console's)"
+    )
     s.add_argument(
         "--replay",
         type=int,

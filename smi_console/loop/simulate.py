@@ -17,8 +17,9 @@ never written. Its registry holds the given model, active. Then, per round:
 3. **Retrain** (``POST /api/train``, the console's default: a quick update warm-started
    from the active model) and wait for it; the retrain's wall time is the job's.
 4. **Compare and activate**: the console's comparison measures the active model and the
-   new one on the same validation trajectories; the new one is activated only if its
-   eq. 11 is higher.
+   new one on the same validation trajectories, apart on the recordings new since the
+   active model and on the known ones (:mod:`smi_console.classifier.compare`); the new
+   one is activated only if the console's verdict says it is better.
 5. **Measure** the active model (in this process, read-only) on a held-out test set of
    the new operator, drawn once before round 1 by the generator with its own seed and
    never recorded, and on the original validation trajectories of the model (which
@@ -68,7 +69,7 @@ class LoopConfig:
         per_round: recordings per round (corrections plus guided ones).
         test_per_class: held-out trajectories of the new operator per class.
         seed: the person's choices, the console's sensors and the held-out set.
-        epochs: each retrain's epochs.
+        epochs: each retrain's epochs (``None``: the console's default).
         replay: known trajectories a quick update replays (``None``: a full fine-tune).
         support: the patches' support.
         work: where the copy, the registry and the held-out set go (default: a temporary
@@ -84,7 +85,7 @@ class LoopConfig:
     per_round: int = 17
     test_per_class: int = 4
     seed: int = 0
-    epochs: int = 20
+    epochs: int | None = None
     replay: int | None = QUICK_REPLAY
     support: Support = "elastomer"
     work: Path | None = None
@@ -94,7 +95,7 @@ class LoopConfig:
     def __post_init__(self) -> None:
         if self.rounds < 1 or self.per_round < 1 or self.test_per_class < 1:
             raise ConfigError("rounds, per-round and test-per-class must be at least 1")
-        if self.epochs < 1:
+        if self.epochs is not None and self.epochs < 1:
             raise ConfigError(f"epochs must be at least 1, got {self.epochs}")
         unknown = [c for c in self.classes if c not in CLASS_SLUGS]
         if unknown or not self.classes:
@@ -134,6 +135,9 @@ class RoundReport:
         candidate: the version the round's retrain registered.
         candidate_acc: its eq. 11 on the console's validation trajectories.
         baseline_acc: the active model's eq. 11 on the same trajectories.
+        fresh_val: validation trajectories new since the active model (the new
+            operator's, unseen by both models).
+        fresh_after: ``(active, candidate)`` ACC after the action on those.
         activated: the candidate became the active model.
         active: the active version after the round.
         new_operator: the active model on the new operator's held-out set.
@@ -150,6 +154,8 @@ class RoundReport:
     candidate: str | None
     candidate_acc: float | None
     baseline_acc: float | None
+    fresh_val: int
+    fresh_after: tuple[float, float] | None
     activated: bool
     active: str
     new_operator: Scores
@@ -369,7 +375,9 @@ def retrain(client: ConsoleClient, cfg: LoopConfig) -> dict:
     Raises:
         ConsoleAPIError: the retrain failed.
     """
-    body: dict[str, object] = {"epochs": cfg.epochs, "fine_tune": True, "replay": cfg.replay}
+    body: dict[str, object] = {"fine_tune": True, "replay": cfg.replay}
+    if cfg.epochs is not None:
+        body["epochs"] = cfg.epochs
     client.post("/api/train", body)
     job = client.wait(
         "/api/train",
@@ -445,7 +453,7 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
         person = Person(client, rng)
         version, path = _active(client)
         first = RoundReport(
-            0, _count(data, cfg.operator), 0, 0, None, None, None, None, None, False, version,
+            0, _count(data, cfg.operator), 0, 0, None, None, None, None, None, 0, None, False, version,
             score(path, test), score(path, data, orig_ids),
         )  # fmt: skip
         result.rounds.append(first)
@@ -457,7 +465,9 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
             job = retrain(client, cfg)
             new_acc = job["metrics"].get("acc")
             base_acc = (job.get("current") or {}).get("metrics", {}).get("acc")
-            better = new_acc is not None and (base_acc is None or new_acc > base_acc)
+            verdict = job["metrics"].get("comparison") or {}
+            fresh = verdict.get("fresh")
+            better = bool(verdict.get("better"))
             if better:
                 activate(client, job["version"])
             version, path = _active(client)
@@ -471,6 +481,10 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
                 candidate=job["version"],
                 candidate_acc=new_acc,
                 baseline_acc=base_acc,
+                fresh_val=0 if fresh is None else int(fresh["n_val"]),
+                fresh_after=None
+                if fresh is None
+                else (fresh["current"]["acc_after_action"], fresh["new"]["acc_after_action"]),
                 activated=better,
                 active=version,
                 new_operator=score(path, test),

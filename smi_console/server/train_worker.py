@@ -86,8 +86,23 @@ def train(
     extra: dict[str, Any] = {}
     if outcome.replay is not None:
         extra["replay"] = _plan(outcome.replay)
-    if outcome.baseline is not None:  # the base model on the same validation trajectories
-        extra["baseline"] = {**_summary(outcome.baseline), "n_val": len(outcome.val_ids)}
+    c = outcome.comparison
+    if c is not None:  # the base model on the same validation trajectories, and the verdict
+        extra["baseline"] = {**_summary(c.base), "n_val": len(outcome.val_ids)}
+        extra["comparison"] = {
+            "better": c.better,
+            "rule": "new recordings read better (ACC after the action) and at most 1 point "
+            "of eq. 11 lost on the known ones; without new ones, a higher eq. 11",
+            **{
+                part: {
+                    "n_val": pair[0].n_trajectories,
+                    "current": _summary(pair[0]),
+                    "new": _summary(pair[1]),
+                }
+                for part, pair in (("known", c.known), ("fresh", c.fresh))
+                if pair is not None
+            },
+        }
     return {
         **_summary(m),
         "n_val": len(outcome.val_ids),

@@ -97,8 +97,22 @@ def test_quick_update_trains_on_new_plus_replay_and_compares_on_the_same_split(
     assert set(plan.new) == set(new_ids) - val  # every new training trajectory, no other
     assert len(plan.replayed) >= 5 and set(plan.replayed) <= set(first_ids)
     assert len(update.result.train_idx) == len(plan.new) + len(plan.replayed)
-    assert update.baseline is not None and update.metrics is not None
-    assert update.baseline.n_trajectories == update.metrics.n_trajectories == len(val)
+    c = update.comparison
+    assert c is not None and update.metrics is not None
+    assert c.base.n_trajectories == update.metrics.n_trajectories == len(val)
+    # a warm start keeps its base's roles: what the base validated on is validated on
+    with Store.open(tmp_path / "data", readonly=True) as store:
+        keys = {r.id: signal_key(r.signal_sha256) for r in store.records()}
+    base_val = {keys[i] for i in base.val_ids}
+    assert base_val <= {keys[i] for i in val}
+    assert not (read_trained(tmp_path / "base", "train") & {keys[i] for i in val})
+    fresh = [i for i in val if keys[i] not in known]
+    assert c.known is not None and c.known[0].n_trajectories == len(val) - len(fresh)
+    if fresh:
+        assert c.fresh is not None and c.fresh[1].n_trajectories == len(fresh)
+        learns = c.fresh[1].acc_after_action > c.fresh[0].acc_after_action
+        keeps = c.known[1].acc >= c.known[0].acc - 0.01
+        assert c.better == (learns and keeps)
     model_json = json.loads((tmp_path / "update" / "model.json").read_text())
     assert model_json["metrics"]["replay"] == {
         "new": len(plan.new),

@@ -76,7 +76,13 @@ def test_two_rounds_through_the_console(start: tuple[Path, Path], tmp_path: Path
         assert r.retrain_s is not None and r.retrain_s > 0
         assert r.candidate is not None and r.candidate_acc is not None
         assert r.baseline_acc is not None  # measured on the candidate's validation split
-        assert r.activated == (r.candidate_acc > r.baseline_acc)
+        # the verdict: the new recordings read better, the known ones at most 1 point worse
+        if r.fresh_after is not None:
+            assert r.fresh_val > 0 and all(0.0 <= v <= 1.0 for v in r.fresh_after)
+            if r.fresh_after[1] <= r.fresh_after[0]:
+                assert not r.activated
+        else:
+            assert r.fresh_val == 0 and r.activated == (r.candidate_acc > r.baseline_acc)
         assert (r.active == r.candidate) == r.activated
         assert 0.0 <= r.live_recognised <= 1.0
     r0 = result.rounds[0]

@@ -186,3 +186,34 @@ def test_a_retrain_without_cpu_says_it_is_waiting(tmp_path: Path, target, starve
         assert jobs.summary()["waiting"] is None
     finally:
         jobs.close()
+
+
+def test_a_fine_tune_is_a_quick_update_compared_on_the_same_trajectories(training) -> None:
+    """The console's default retrain of an active model: 10 epochs at 2e-4 on what it did
+    not know plus a replay; the comparison's baseline is the active model measured on the
+    new model's validation trajectories, not its own stored numbers."""
+    from tests.server.conftest import learnable_trajectories
+
+    state, client = training
+    client.post("/api/train", json={"epochs": 1, "fine_tune": False, "hidden": 16})
+    first = _wait(client, {"done", "failed", "cancelled"})
+    assert first["state"] == "done", first.get("error")
+    assert first["options"]["replay"] is None and first["options"]["epochs"] == 1
+    client.post(f"/api/models/{first['version']}/activate")
+    state.dataset.call(lambda s: s.append_many(learnable_trajectories(CLASSES, 3, seed=5)))
+    started = client.post("/api/train", json={"fine_tune": True}).json()
+    assert started["options"]["epochs"] == 10 and started["options"]["lr"] == 2e-4
+    assert started["options"]["replay"] == 200
+    assert started["current"]["metrics"]["acc"] == first["metrics"]["acc"]  # stored, so far
+    done = _wait(client, {"done", "failed", "cancelled"})
+    assert done["state"] == "done", done.get("error")
+    replay = done["metrics"]["replay"]
+    assert replay["new"] > 0 and replay["replayed"] == replay["known"] > 0  # 200 > known
+    cur = done["current"]
+    assert cur["same_split"] is True and cur["metrics"]["n_val"] == done["metrics"]["n_val"]
+    assert 0.0 <= cur["metrics"]["acc"] <= 1.0 and len(cur["metrics"]["per_class"]) == 17
+    assert "baseline" not in done["metrics"]  # the registry keeps the new model's own
+    fresh = client.post("/api/train", json={"fine_tune": False, "hidden": 16}).json()
+    assert fresh["options"]["epochs"] == 20 and fresh["options"]["replay"] is None
+    client.post("/api/train/cancel")
+    _wait(client, {"done", "failed", "cancelled"}, timeout=60)

@@ -13,8 +13,12 @@ from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.schemas.train import JobStatus
 from smi_console.server.state import ConsoleState
 
-# known trajectories a quick update replays (docs/results/iterative-loop.md)
+# A quick update (docs/results/iterative-loop.md, chosen by measurement there): replay
+# 200 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4.
 QUICK_REPLAY = 200
+QUICK_EPOCHS = 10
+QUICK_LR = 2e-4
+FULL_EPOCHS = 20
 
 router = APIRouter(prefix="/api", tags=["train"], responses=ERROR_RESPONSES)
 
@@ -22,7 +26,13 @@ router = APIRouter(prefix="/api", tags=["train"], responses=ERROR_RESPONSES)
 class TrainRequest(Body):
     """Options of a retrain (small defaults keep it quick on a laptop)."""
 
-    epochs: int = Field(20, ge=1, le=1000)
+    epochs: int | None = Field(
+        None,
+        ge=1,
+        le=1000,
+        description=f"passes over the training trajectories (default: {QUICK_EPOCHS} for a quick "
+        f"update, {FULL_EPOCHS} otherwise)",
+    )
     fine_tune: bool = Field(True, description="start from the active model's weights")
     seed: int = Field(0, ge=0)
     val_fraction: float = Field(0.2, gt=0.0, lt=0.9)
@@ -32,7 +42,12 @@ class TrainRequest(Body):
         "Adam at lr 1e-2, for a few recorded trajectories (ignored when fine-tuning)",
     )
     hidden: int | None = Field(None, ge=4, le=1024, description="LSTM size when not fine-tuning")
-    lr: float | None = Field(None, gt=0.0, le=1.0, description="learning rate (default: preset)")
+    lr: float | None = Field(
+        None,
+        gt=0.0,
+        le=1.0,
+        description=f"learning rate (default: {QUICK_LR} for a quick update, else the preset's)",
+    )
     replay: int | None = Field(
         QUICK_REPLAY,
         ge=0,
@@ -53,6 +68,11 @@ def start(req: TrainRequest, state: ConsoleState = Depends(get_state)) -> JobSta
         opts["base_model"] = act.path if (act is not None and req.fine_tune) else None
         if opts["base_model"] is None:
             opts["replay"] = None  # a fresh model learns from every trajectory
+        quick = opts["base_model"] is not None and opts["replay"] is not None
+        if opts["epochs"] is None:
+            opts["epochs"] = QUICK_EPOCHS if quick else FULL_EPOCHS
+        if quick and opts["lr"] is None:
+            opts["lr"] = QUICK_LR
         if req.preset == "quick" and opts["base_model"] is None:
             opts.update(hidden=req.hidden or 32, optimizer="adam", batch_size=8)
             opts["lr"] = req.lr or 1e-2

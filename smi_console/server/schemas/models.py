@@ -44,6 +44,10 @@ class ModelMetrics(BaseModel):
     replay: ReplayCounts | MISSING = sometimes(
         "a quick update's trajectories: new since the base model, replayed, known"
     )
+    comparison: Verdict | MISSING = sometimes(
+        "a warm start's verdict beside its base model, on the known and the new validation "
+        "trajectories (classifier.compare)"
+    )
 
 
 class ModelEntry(BaseModel):
@@ -62,3 +66,23 @@ class ModelList(BaseModel):
 
     active: str | None = Field(description="the active version; null when none is")
     items: list[ModelEntry]
+
+
+class ComparedPart(BaseModel):
+    """Both models on one part of the validation trajectories."""
+
+    n_val: int = Field(description="trajectories in the part")
+    current: ModelMetrics = Field(description="the base (active) model")
+    new: ModelMetrics = Field(description="the new model")
+
+
+class Verdict(BaseModel):
+    """Whether the new model is better than its base (``classifier.compare``)."""
+
+    better: bool = Field(description="the verdict Activate follows")
+    rule: str = Field(description="the rule, in words")
+    known: ComparedPart | MISSING = sometimes("on what the base model validated on")
+    fresh: ComparedPart | MISSING = sometimes("on the recordings new since the base model")
+
+
+ModelMetrics.model_rebuild()

@@ -46,6 +46,13 @@ function renderResult(job) {
   // What the data allow beside it: the share of steps at or after the action begins.
   [["ceiling (data allow)", "ceiling"], ["ACC after action", "acc_after_action"], ["ACC at last step", "acc_last"]]
     .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])), key === "ceiling" ? el("td") : change(cur[key], neu[key]))));
+  // The verdict's two parts: the recordings new since the active model and the known ones.
+  const v = neu.comparison;
+  for (const [label, part, key] of v ? [["new recordings", v.fresh, "acc_after_action"], ["known trajectories", v.known, "acc"]] : []) {
+    if (!part) continue;
+    const a = part.current[key], b = part.new[key];
+    rows.push(el("tr", {}, el("td", {}, el("b", {}, `${label} (${part.n_val}) ${key === "acc" ? "eq. 11" : "after action"}`)), el("td", {}, pct(a)), el("td", {}, pct(b)), change(a, b)));
+  }
   names.forEach((n, i) => rows.push(el("tr", {}, el("td", {}, n), el("td", {}, pct(pcur[i])), el("td", {}, pct(pnew[i])), change(pcur[i], pnew[i]))));
   fill($("tr-compare"), rows);
   // Which classes the new model gets worse (per-class ACC on the same trajectories).
@@ -53,9 +60,9 @@ function renderResult(job) {
     .filter(([, a, b]) => a != null && b != null && b < a - 0.005)
     .sort((x, y) => (x[2] - x[1]) - (y[2] - y[1]));
   const same = job.current && job.current.same_split ? "both on the new model's validation trajectories" : "each on its own validation split";
-  $("tr-worse").textContent = (worse.length
+  $("tr-worse").textContent = (v ? (v.better ? "Verdict: better. " : "Verdict: not better. ") : "") + (worse.length
     ? `Activating makes ${worse.length} class${worse.length > 1 ? "es" : ""} worse: ` + worse.map(([n, a, b]) => `${n} ${(100 * (b - a)).toFixed(1)} pts`).join(", ")
-    : "No class gets worse.") + ` (${same})`;
+    : "No class gets worse.") + ` (${same})` + (v ? ` — rule: ${v.rule}` : "");
   $("btn-activate-new").textContent = worse.length ? `Activate new model (${worse.length} worse)` : "Activate new model";
   const labels = ui.meta.class_names;
   fill($("cm-current"), confusionTable(cur.confusion, labels));
@@ -106,7 +113,7 @@ async function onModelsRev() {
 }
 
 export function initTrain() {
-  $("btn-train").onclick = () => act(() => post("/api/train", { epochs: +$("tr-epochs").value, fine_tune: $("tr-finetune").checked, preset: $("tr-preset").value }), (j) => `retrain ${j.version} started`);
+  $("btn-train").onclick = () => act(() => post("/api/train", { epochs: $("tr-epochs").value ? +$("tr-epochs").value : null, fine_tune: $("tr-finetune").checked, preset: $("tr-preset").value }), (j) => `retrain ${j.version} started`);
   $("btn-train-cancel").onclick = () => act(() => post("/api/train/cancel"), "cancel requested");
   $("btn-rollback").onclick = () => act(() => post("/api/models/rollback"), (v) => `rolled back to ${v.version}`);
   $("model-table").addEventListener("click", (ev) => {
