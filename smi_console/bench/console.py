@@ -190,7 +190,7 @@ def _start_retrain(console: Any, tmp: Path) -> None:
         console.state.dataset.call(lambda s: s.append_many(items))
     console.state.jobs.start(
         console.state.dataset.directory,
-        {"epochs": 1000, "base_model": None, "threads": 1},
+        {"epochs": 1000, "base_model": None},  # the console's threads (retrain_threads)
         data_hash="bench",
     )
 

@@ -1,17 +1,21 @@
 """A warm start's new model beside its base model, on the same validation trajectories,
 and the verdict the console's *Activate* follows.
 
-The validation trajectories fall in two parts: those the base model already validated on
-(the operators and motions it knew: does the new model forget?) and those new since it
-(recorded after it was trained: does the new model learn them?). Neither model trained
-on either part (a warm start keeps its base's roles, :func:`~.store_io.load_split`).
+The validation trajectories fall in two parts: the **known** ones, which the lineage's
+first model knew (the operators and motions it was built on: does the new model
+forget?), and the **new** ones, recorded since (the operator or motions being brought
+in: does the new model learn them?). Neither model trained on either part (a warm start
+keeps its base's roles, :func:`~.store_io.load_split`), and the new part grows with
+every round (``trained.json``'s origin, :mod:`smi_console.data.trained`) instead of
+restarting at the few recordings since the last retrain.
 
 The verdict: **better** when the new model reads the new trajectories better (ACC after
-the action, the classifier's own share) and loses at most :data:`FORGET_TOLERANCE` of
-eq. 11 on the known ones; without new validation trajectories, when its eq. 11 over all
-of them is higher. On the pooled validation split alone a new operator's few recordings
-weigh nothing beside the known operators' hundreds, so a model that learned them would
-never be activated (docs/results/iterative-loop.md).
+the action, the classifier's own share; on a tie, when its eq. 11 over all validation
+trajectories is higher) and loses at most :data:`FORGET_TOLERANCE` of eq. 11 on the
+known ones; without new validation trajectories, when its eq. 11 over all of them is
+higher. On the pooled validation split alone a new operator's few recordings weigh
+nothing beside the known operators' hundreds, so a model that learned them would never
+be activated (docs/results/iterative-loop.md).
 """
 
 from __future__ import annotations
@@ -32,8 +36,9 @@ class Comparison:
 
     Attributes:
         base: the base model on every validation trajectory.
-        known: ``(base, new)`` on those the base validated on (``None``: none).
-        fresh: ``(base, new)`` on those new since the base (``None``: none).
+        known: ``(base, new)`` on those the lineage's first model knew (``None``: none).
+        fresh: ``(base, new)`` on those recorded since the lineage's first model
+            (``None``: none).
         better: the verdict (the module's rule).
     """
 
@@ -50,7 +55,8 @@ def compare(
     is_new: np.ndarray,
 ) -> Comparison:
     """Compare on ``val_rows``; ``evaluate(which, rows)`` gives ``which`` ("base" or
-    "new") model's metrics on those rows, ``is_new`` marks the rows new since the base."""
+    "new") model's metrics on those rows, ``is_new`` marks the rows recorded since the
+    lineage's first model."""
     base = evaluate("base", val_rows)
     fresh_rows, known_rows = val_rows[is_new], val_rows[~is_new]
     known = fresh = None
@@ -61,7 +67,8 @@ def compare(
     if fresh is None:
         better = new_all.acc > base.acc
     else:
-        learns = fresh[1].acc_after_action > fresh[0].acc_after_action
+        gain = fresh[1].acc_after_action - fresh[0].acc_after_action
+        learns = gain > 0 or (gain == 0 and new_all.acc > base.acc)
         keeps = known is None or known[1].acc >= known[0].acc - FORGET_TOLERANCE
         better = bool(learns and keeps)
     return Comparison(base, known, fresh, bool(better))

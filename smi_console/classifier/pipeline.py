@@ -28,7 +28,7 @@ from smi_console.classifier.replay import ReplayPlan, plan_replay
 from smi_console.classifier.train import Callback, Cancel, TrainConfig
 from smi_console.classifier.trainer import TrainResult, fit
 from smi_console.data.records import TrajectoryRecord
-from smi_console.data.trained import read_trained, write_trained
+from smi_console.data.trained import read_trained, signal_key, write_trained
 from smi_console.errors import TrainingError, UnknownNameError
 from smi_console.skin.frame import Modality, Side
 
@@ -215,10 +215,14 @@ def _write_trained(request: TrainRequest, data: SplitArrays, val: np.ndarray) ->
     assert request.out is not None
     is_val = np.zeros(len(data.y), bool)
     is_val[val] = True
-    base = read_trained(request.init) if request.init is not None else None
-    train = [k for k, v in zip(data.signals, is_val, strict=True) if not v]
-    validated = [k for k, v in zip(data.signals, is_val, strict=True) if v]
-    write_trained(request.out, [*train, *(base or ())], validated)
+    train = {signal_key(k) for k, v in zip(data.signals, is_val, strict=True) if not v}
+    validated = {signal_key(k) for k, v in zip(data.signals, is_val, strict=True) if v}
+    origin = None
+    if request.init is not None:  # the base's roles, also of trajectories not in this store
+        train |= read_trained(request.init, "train") or frozenset()
+        validated |= (read_trained(request.init, "val") or frozenset()) - train
+        origin = read_trained(request.init, "origin")
+    write_trained(request.out, train, validated, origin)
 
 
 def _evaluate(
@@ -269,10 +273,10 @@ def _compare(
     from smi_console.classifier.checkpoint import load_model
     from smi_console.classifier.evaluate import compute_metrics, predict
     from smi_console.classifier.trainer import load_sequences_for
-    from smi_console.data.trained import signal_key
 
     assert request.init is not None
-    known = read_trained(request.init)  # None: no record, every row counts as known
+    # new: recorded since the lineage's first model (None: no record, every row is known)
+    known = read_trained(request.init, "origin")
     is_new = np.array(
         [known is not None and signal_key(data.signals[i]) not in known for i in val],
         dtype=bool,

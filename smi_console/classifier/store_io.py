@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -98,9 +99,11 @@ def load_split(
         roles: a warm start's base model's ``(trained, validated)`` content keys
             (:func:`~smi_console.data.trained.read_trained`): a trajectory it trained on
             stays a training one and one it validated on a validation one, whatever the
-            grown store's split says; only the others take their role from the split. So
-            neither model is validated on what it trained on, and the two are compared
-            on the same unseen trajectories.
+            grown store's split says. The others (new since it) take a role from their
+            own content and the seed (:func:`content_role`), which does not change as the
+            store grows or with which retrain sees them first. So neither model is
+            validated on what it trained on, and the two are compared on the same unseen
+            trajectories.
     """
     classes = tuple(classes)
     records = [r for r in store.records() if r.label in classes]
@@ -111,7 +114,7 @@ def load_split(
         )
     split = stratified_split(records, val_fraction=val_fraction, seed=seed)
     if roles is not None:
-        split = _keep_roles(records, split, roles)
+        split = _keep_roles(records, roles, seed=seed, val_fraction=val_fraction)
     if select_train is not None:
         in_train = set(split.train)
         chosen = set(select_train([r for r in records if r.id in in_train]))
@@ -137,16 +140,31 @@ def load_split(
     )
 
 
+def content_role(key: str, *, seed: int, val_fraction: float) -> bool:
+    """Whether a trajectory with content key ``key`` validates (else trains): a seeded
+    hash of its content below ``val_fraction``, the same in any store."""
+    digest = hashlib.sha256(f"smi-role:{seed}:{key}".encode()).digest()
+    return int.from_bytes(digest[:8], "big") / 2**64 < val_fraction
+
+
 def _keep_roles(
-    records: Sequence[TrajectoryRecord], split: Split, roles: tuple[frozenset[str], frozenset[str]]
+    records: Sequence[TrajectoryRecord],
+    roles: tuple[frozenset[str], frozenset[str]],
+    *,
+    seed: int,
+    val_fraction: float,
 ) -> Split:
     trained, validated = roles
-    in_val = set(split.val)
     train: list[int] = []
     val: list[int] = []
     for r in records:
         key = signal_key(r.signal_sha256)
-        to_val = key in validated or (key not in trained and r.id in in_val)
+        if key in validated:
+            to_val = True
+        elif key in trained:
+            to_val = False
+        else:
+            to_val = content_role(key, seed=seed, val_fraction=val_fraction)
         (val if to_val else train).append(r.id)
     return Split(sorted(train), sorted(val))
 

@@ -65,6 +65,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="idle: retraining only uses CPU the live loop leaves; nice: niceness +10 only",
     )
     p.add_argument(
+        "--train-threads",
+        type=int,
+        default=None,
+        metavar="N",
+        help="torch threads of a retrain (default: the cores beyond two, 1 to 4, at idle "
+        "priority; 1 at nice)",
+    )
+    p.add_argument(
         "--loop",
         choices=("process", "thread"),
         default="process",
@@ -91,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
         models_dir=args.models,
         viser=not args.no_viser,
         train_priority=args.train_priority,
+        train_threads=args.train_threads,
         view_fps=args.view_fps,
         loop=args.loop,
     )

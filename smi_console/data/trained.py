@@ -7,6 +7,12 @@ store ids: a copy of a store, or another store holding the same recordings, give
 trajectory the same key, and a store's ids say nothing about a model trained elsewhere.
 A quick update (:mod:`smi_console.classifier.replay`) trains on what its base did not
 know; the console's Data tab marks those recordings as new.
+
+A warm start also carries its lineage's **origin**: what the first model of the chain
+(one trained without a base) knew. The console's verdict reads the recordings made since
+then as the new operator's or new motions' (:mod:`smi_console.classifier.compare`), so its
+evidence grows round by round instead of restarting with every retrain. A record without
+an origin is its own (the model is a first one).
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Literal
 
 from smi_console.errors import ModelError
 
@@ -26,25 +33,38 @@ def signal_key(sha256: str) -> str:
     return sha256[:KEY_DIGITS]
 
 
-def write_trained(model_dir: str | Path, train: Iterable[str], val: Iterable[str]) -> Path:
+Part = Literal["all", "train", "val", "origin"]
+
+
+def write_trained(
+    model_dir: str | Path,
+    train: Iterable[str],
+    val: Iterable[str],
+    origin: Iterable[str] | None = None,
+) -> Path:
     """Write ``trained.json`` (the keys of the training and the validation trajectories,
-    given as ``signal_sha256`` values or keys) into ``model_dir``, atomically."""
+    given as ``signal_sha256`` values or keys, and for a warm start its lineage's origin)
+    into ``model_dir``, atomically."""
     path = Path(model_dir) / TRAINED_FILE
-    body = {
+    body: dict[str, object] = {
         "format": "smi-trained/1",
         "key": f"signal_sha256[:{KEY_DIGITS}]",
         "train": sorted({signal_key(s) for s in train}),
         "val": sorted({signal_key(s) for s in val}),
     }
+    if origin is not None:
+        body["origin"] = sorted({signal_key(s) for s in origin})
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(body, separators=(",", ":")) + "\n")
     tmp.replace(path)
     return path
 
 
-def read_trained(model_dir: str | Path, part: str = "all") -> frozenset[str] | None:
+def read_trained(model_dir: str | Path, part: Part = "all") -> frozenset[str] | None:
     """The keys a model trained (``part="train"``), validated (``"val"``) or either
-    (``"all"``) on; ``None`` when its folder has no record (a model from before it).
+    (``"all"``) on, or those its lineage's first model knew (``"origin"``: its own
+    ``"all"`` for a first model); ``None`` when its folder has no record (a model from
+    before it).
 
     Raises:
         ModelError: the file exists but is not such a record.
@@ -52,9 +72,12 @@ def read_trained(model_dir: str | Path, part: str = "all") -> frozenset[str] | N
     path = Path(model_dir) / TRAINED_FILE
     if not path.is_file():
         return None
-    parts = ("train", "val") if part == "all" else (part,)
     try:
         body = json.loads(path.read_text())
+        if part == "origin" and "origin" in body:
+            parts: tuple[str, ...] = ("origin",)
+        else:
+            parts = ("train", "val") if part in ("all", "origin") else (part,)
         return frozenset(str(k) for p in parts for k in body[p])
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ModelError(

@@ -143,6 +143,10 @@ class RoundReport:
         new_operator: the active model on the new operator's held-out set.
         original: the active model on the original validation trajectories.
         seconds: the round's wall time.
+        candidate_new_operator: the candidate on the held-out set (also when kept out).
+        candidate_original: the candidate on the original validation trajectories.
+        retrain_rtf: the live loop's real-time factor while the retrain ran (simulated
+            seconds per wall second; 1: it kept real time).
     """
 
     round: int
@@ -161,6 +165,9 @@ class RoundReport:
     new_operator: Scores
     original: Scores
     seconds: float = 0.0
+    candidate_new_operator: Scores | None = None
+    candidate_original: Scores | None = None
+    retrain_rtf: float | None = None
 
 
 @dataclass(frozen=True)
@@ -297,6 +304,10 @@ class Person:
     def _time(self) -> float:
         return float(self.client.get("/api/status")["t"])
 
+    def clock(self) -> tuple[float, float]:
+        """The live loop's simulated time and this process's wall clock, together."""
+        return self._time(), time.monotonic()
+
     def rest(self, seconds: float = REST_S) -> None:
         """Wait ``seconds`` of loop time (the hand parked)."""
         t0 = self._time()
@@ -405,10 +416,14 @@ def activate(client: ConsoleClient, version: str) -> None:
 
 
 def _active(client: ConsoleClient) -> tuple[str, Path]:
-    models = client.get("/api/models")
-    version = models["active"]
-    entry = next(v for v in models["items"] if v["version"] == version)
-    return version, Path(entry["path"])
+    version = client.get("/api/models")["active"]
+    return version, _path(client, version)
+
+
+def _path(client: ConsoleClient, version: str) -> Path:
+    """The folder of the registered model ``version``."""
+    entry = next(v for v in client.get("/api/models")["items"] if v["version"] == version)
+    return Path(entry["path"])
 
 
 def _count(store: Path, operator: str) -> int:
@@ -462,7 +477,9 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
         for r in range(1, cfg.rounds + 1):
             t0 = time.monotonic()
             corrections, guided, share = collect_round(person, cfg.per_round, cfg.classes)
+            sim0, wall0 = person.clock()
             job = retrain(client, cfg)
+            sim1, wall1 = person.clock()
             new_acc = job["metrics"].get("acc")
             base_acc = (job.get("current") or {}).get("metrics", {}).get("acc")
             verdict = job["metrics"].get("comparison") or {}
@@ -470,6 +487,8 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
             better = bool(verdict.get("better"))
             if better:
                 activate(client, job["version"])
+            cand = _path(client, job["version"])
+            cand_test, cand_orig = score(cand, test), score(cand, data, orig_ids)
             version, path = _active(client)
             report = RoundReport(
                 round=r,
@@ -487,9 +506,12 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
                 else (fresh["current"]["acc_after_action"], fresh["new"]["acc_after_action"]),
                 activated=better,
                 active=version,
-                new_operator=score(path, test),
-                original=score(path, data, orig_ids),
+                new_operator=cand_test if better else score(path, test),
+                original=cand_orig if better else score(path, data, orig_ids),
                 seconds=time.monotonic() - t0,
+                candidate_new_operator=cand_test,
+                candidate_original=cand_orig,
+                retrain_rtf=(sim1 - sim0) / max(wall1 - wall0, 1e-9),
             )
             result.rounds.append(report)
             say(_line(report))
@@ -504,9 +526,14 @@ def _line(r: RoundReport) -> str:
     if r.round:
         head += (
             f" (+{r.corrections} corrections, +{r.guided} guided; live recognised "
-            f"{pct(r.live_recognised or 0)} %), retrain {r.retrain_s:.0f} s, "
+            f"{pct(r.live_recognised or 0)} %), retrain {r.retrain_s:.0f} s"
+            + ("" if r.retrain_rtf is None else f" (live loop RTF {r.retrain_rtf:.3f})")
+            + ", "
             f"{r.candidate} {'activated' if r.activated else 'kept out'}"
         )
+        c = r.candidate_new_operator
+        if c is not None and not r.activated:
+            head += f" (it read the new operator at {pct(c.acc_after_action)} % after the action)"
     return (
         f"{head}; new operator after-action {pct(r.new_operator.acc_after_action)} % "
         f"(eq. 11 {pct(r.new_operator.acc)}, last {pct(r.new_operator.acc_last)}); original "

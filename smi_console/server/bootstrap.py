@@ -139,6 +139,7 @@ def build_console(opts: ServeOptions) -> Console:
     state.jobs = TrainingJobs(
         registry,
         priority=cfg.train_priority,
+        threads=cfg.retrain_threads(),
         on_change=lambda: setattr(state.revs, "job", state.revs.job + 1),
     )
     scene_view = None

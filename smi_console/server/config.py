@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -37,6 +38,10 @@ class ServerConfig:
             preempted while the loop waits for the GIL.
         train_priority: ``idle`` (SCHED_IDLE: the live loop always first, training may
             starve on a busy machine) or ``nice`` (niceness +10 only).
+        train_threads: torch threads of a retrain; ``None``: the cores beyond two (the
+            live loop's and the server's), 1 to 4, at ``idle`` priority; 1 at ``nice``. On
+            2 cores a second thread gained nothing beside the live loop (a quick update
+            147 s against 145 s, docs/results/iterative-loop.md).
         loop: where the live loop runs: ``process`` (a child process of its own, so the
             server's threads do not share its interpreter lock; server/loop_process.py)
             or ``thread`` (a thread of the server's process).
@@ -54,9 +59,17 @@ class ServerConfig:
     max_upload_bytes: int = 256 * 1024 * 1024
     viser: bool = True
     train_priority: Literal["idle", "nice"] = "idle"
+    train_threads: int | None = None
     view_fps: int = 30
     priority: int = -5
     loop: Literal["process", "thread"] = "process"
+
+    def retrain_threads(self) -> int:
+        """Torch threads a retrain gets (``train_threads`` resolved)."""
+        if self.train_threads is not None:
+            return self.train_threads
+        spare = max(1, min(4, (os.cpu_count() or 1) - 2))
+        return spare if self.train_priority == "idle" else 1
 
     def __post_init__(self) -> None:
         for name in ("stream_hz", "pose_hz", "heatmap_hz"):
@@ -71,5 +84,7 @@ class ServerConfig:
             raise ConfigError(f"view_fps must lie in [0, 240] (0: uncapped), got {self.view_fps}")
         if self.loop not in ("process", "thread"):
             raise ConfigError(f"loop must be 'process' or 'thread', got {self.loop!r}")
+        if self.train_threads is not None and not 1 <= self.train_threads <= 64:
+            raise ConfigError(f"train_threads must lie in [1, 64], got {self.train_threads}")
         if self.max_upload_bytes < 1024:
             raise ConfigError(f"max_upload_bytes must be >= 1024, got {self.max_upload_bytes}")

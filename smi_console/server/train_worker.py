@@ -49,7 +49,7 @@ def train(
         seed=int(options.get("seed", 0)),
         lr=float(options.get("lr") or TrainConfig.lr),
         optimizer=options.get("optimizer") or TrainConfig.optimizer,
-        threads=int(options.get("threads", 1)),
+        threads=int(options["threads"]) if options.get("threads") else None,  # None: the job's
         progress=False,
     )
     base = options.get("base_model")
@@ -91,8 +91,9 @@ def train(
         extra["baseline"] = {**_summary(c.base), "n_val": len(outcome.val_ids)}
         extra["comparison"] = {
             "better": c.better,
-            "rule": "new recordings read better (ACC after the action) and at most 1 point "
-            "of eq. 11 lost on the known ones; without new ones, a higher eq. 11",
+            "rule": "the recordings since the first model read better (ACC after the action; "
+            "on a tie, a higher eq. 11 overall) and at most 1 point of eq. 11 lost on the "
+            "known trajectories; without new ones, a higher eq. 11",
             **{
                 part: {
                     "n_val": pair[0].n_trajectories,

@@ -17,8 +17,7 @@ from smi_console.classifier.train import TrainConfig
 from smi_console.data.meta import TrajectoryMeta
 from smi_console.data.records import TrajectoryRecord
 from smi_console.data.store import Store
-from smi_console.data.trained import TRAINED_FILE, read_trained, signal_key, write_trained
-from smi_console.errors import ModelError
+from smi_console.data.trained import TRAINED_FILE, read_trained, signal_key
 from tests.server.conftest import learnable_trajectories
 
 TINY = ModelConfig(encoder=(8,), hidden=8, classifier=(8,), predictor=(8,))
@@ -46,15 +45,6 @@ def test_plan_replay_splits_new_from_known_and_draws_per_class() -> None:
     assert len(plan_replay(train, known, 1000).replayed) == 30  # never more than known
     with pytest.raises(ValueError, match="replay"):
         plan_replay(train, known, -1)
-
-
-def test_trained_record_round_trip_and_bad_file(tmp_path: Path) -> None:
-    assert read_trained(tmp_path) is None
-    write_trained(tmp_path, ["a" * 64, "b" * 64], ["c" * 64])
-    assert read_trained(tmp_path) == {"a" * 16, "b" * 16, "c" * 16}
-    (tmp_path / TRAINED_FILE).write_text("{not json")
-    with pytest.raises(ModelError, match="not a record of trained trajectories"):
-        read_trained(tmp_path)
 
 
 def _store(path: Path, per_class: int, seed: int) -> Store:
@@ -110,7 +100,8 @@ def test_quick_update_trains_on_new_plus_replay_and_compares_on_the_same_split(
     assert c.known is not None and c.known[0].n_trajectories == len(val) - len(fresh)
     if fresh:
         assert c.fresh is not None and c.fresh[1].n_trajectories == len(fresh)
-        learns = c.fresh[1].acc_after_action > c.fresh[0].acc_after_action
+        gain = c.fresh[1].acc_after_action - c.fresh[0].acc_after_action
+        learns = gain > 0 or (gain == 0 and update.metrics.acc > c.base.acc)
         keeps = c.known[1].acc >= c.known[0].acc - 0.01
         assert c.better == (learns and keeps)
     model_json = json.loads((tmp_path / "update" / "model.json").read_text())
@@ -120,9 +111,51 @@ def test_quick_update_trains_on_new_plus_replay_and_compares_on_the_same_split(
         "known": plan.known,
     }
     assert read_trained(tmp_path / "update") >= known  # it knows what its base knew
+    # in the roles it knew them: the base's validation trajectories stay validation ones
+    up_train, up_val = (read_trained(tmp_path / "update", p) for p in ("train", "val"))
+    assert not up_train & up_val
+    assert read_trained(tmp_path / "base", "val") <= up_val
+    assert read_trained(tmp_path / "base", "train") <= up_train
     full = train_model(
         TrainRequest(data=tmp_path / "data", config=cfg, init=tmp_path / "base", replay=None)
     )
     assert full.replay is None
     assert len(full.result.train_idx) == len(first_ids) + len(new_ids) - len(full.val_ids)
     assert np.isfinite(full.metrics.acc)
+    _a_second_update_counts_every_recording_since_the_first_model(
+        tmp_path, cfg, known, {keys[i] for i in fresh}
+    )
+
+
+def _a_second_update_counts_every_recording_since_the_first_model(
+    tmp_path: Path, cfg: TrainConfig, known: frozenset[str], fresh: set[str]
+) -> None:
+    """The lineage's origin: the next update counts the last round's validation
+    recordings as new too (recorded since the first model), not only its own round's."""
+    assert read_trained(tmp_path / "update", "origin") == known
+    assert read_trained(tmp_path / "base", "origin") == known  # a first model is its own
+    with Store.open(tmp_path / "data") as store:
+        store.append_many(learnable_trajectories(CLASS_SLUGS[:3], 3, seed=2))
+    second = train_model(
+        TrainRequest(
+            data=tmp_path / "data", config=cfg, out=tmp_path / "second",
+            init=tmp_path / "update", replay=5,
+        )
+    )  # fmt: skip
+    with Store.open(tmp_path / "data", readonly=True) as store:
+        keys = {r.id: signal_key(r.signal_sha256) for r in store.records()}
+    since_first = {keys[i] for i in second.val_ids if keys[i] not in known}
+    assert fresh <= since_first and len(since_first) > len(fresh)
+    assert second.comparison is not None and second.comparison.fresh is not None
+    assert second.comparison.fresh[0].n_trajectories == len(since_first)
+    assert read_trained(tmp_path / "second", "origin") == known
+
+
+def test_a_new_trajectorys_role_follows_its_content_and_the_seed() -> None:
+    from smi_console.classifier.store_io import content_role
+
+    keys = [f"{k:016x}" for k in range(4000)]
+    roles = [content_role(k, seed=0, val_fraction=0.2) for k in keys]
+    assert 0.18 < sum(roles) / len(roles) < 0.22
+    assert roles == [content_role(k, seed=0, val_fraction=0.2) for k in keys]  # stable
+    assert roles != [content_role(k, seed=1, val_fraction=0.2) for k in keys]

@@ -74,17 +74,26 @@ def test_two_rounds_through_the_console(start: tuple[Path, Path], tmp_path: Path
     for r in result.rounds[1:]:
         assert r.corrections + r.guided == 3
         assert r.retrain_s is not None and r.retrain_s > 0
+        assert 0.5 < r.retrain_rtf < 1.5  # the live loop runs on while the console trains
         assert r.candidate is not None and r.candidate_acc is not None
         assert r.baseline_acc is not None  # measured on the candidate's validation split
         # the verdict: the new recordings read better, the known ones at most 1 point worse
         if r.fresh_after is not None:
             assert r.fresh_val > 0 and all(0.0 <= v <= 1.0 for v in r.fresh_after)
-            if r.fresh_after[1] <= r.fresh_after[0]:
+            if r.fresh_after[1] < r.fresh_after[0]:
                 assert not r.activated
         else:
             assert r.fresh_val == 0 and r.activated == (r.candidate_acc > r.baseline_acc)
         assert (r.active == r.candidate) == r.activated
         assert 0.0 <= r.live_recognised <= 1.0
+        # the candidate is scored on both sets, kept out or not; activated, it is the active
+        assert r.candidate_new_operator.n == 2 * len(LIVE)
+        assert r.candidate_original.n == result.rounds[0].original.n
+        if r.activated:
+            assert r.new_operator == r.candidate_new_operator
+    # the verdict's new part: every validation recording since the first model, so it grows
+    fresh = [r.fresh_val for r in result.rounds[1:]]
+    assert fresh == sorted(fresh)
     r0 = result.rounds[0]
     assert r0.new_operator.n == 2 * len(LIVE)  # the held-out set: never recorded
     assert r0.original.n == len(original_validation(model, data))

@@ -27,6 +27,21 @@ def test_serve_parser_has_the_documented_options() -> None:
     assert build_parser().parse_args(["serve"]).host == "127.0.0.1"
 
 
+def test_retrain_threads_leave_two_cores_and_a_bad_count_is_refused(monkeypatch) -> None:
+    import os
+
+    from smi_console.errors import ConfigError
+
+    for cores, threads in ((2, 1), (4, 2), (8, 4), (64, 4)):
+        monkeypatch.setattr(os, "cpu_count", lambda c=cores: c)
+        assert ServerConfig().retrain_threads() == threads
+        assert ServerConfig(train_priority="nice").retrain_threads() == 1
+    assert ServerConfig(train_threads=3).retrain_threads() == 3
+    assert build_parser().parse_args(["serve", "--train-threads", "2"]).train_threads == 2
+    with pytest.raises(ConfigError, match="train_threads"):
+        ServerConfig(train_threads=0)
+
+
 def test_console_without_simulation_creates_its_folders(tmp_path: Path) -> None:
     cfg = ServerConfig(port=0, viser=False, data_dir=tmp_path / "d", models_dir=tmp_path / "m")
     con = build_console(ServeOptions(config=cfg, simulate=False))

@@ -203,12 +203,12 @@ def test_a_fine_tune_is_a_quick_update_compared_on_the_same_trajectories(trainin
     state.dataset.call(lambda s: s.append_many(learnable_trajectories(CLASSES, 3, seed=5)))
     started = client.post("/api/train", json={"fine_tune": True}).json()
     assert started["options"]["epochs"] == 10 and started["options"]["lr"] == 2e-4
-    assert started["options"]["replay"] == 200
+    assert started["options"]["replay"] == 400
     assert started["current"]["metrics"]["acc"] == first["metrics"]["acc"]  # stored, so far
     done = _wait(client, {"done", "failed", "cancelled"})
     assert done["state"] == "done", done.get("error")
     replay = done["metrics"]["replay"]
-    assert replay["new"] > 0 and replay["replayed"] == replay["known"] > 0  # 200 > known
+    assert replay["new"] > 0 and replay["replayed"] == replay["known"] > 0  # 400 > known
     cur = done["current"]
     assert cur["same_split"] is True and cur["metrics"]["n_val"] == done["metrics"]["n_val"]
     assert 0.0 <= cur["metrics"]["acc"] <= 1.0 and len(cur["metrics"]["per_class"]) == 17

@@ -73,6 +73,19 @@ def test_the_example_file_loads_sets_every_key_and_differs_from_every_builtin():
     assert set(doc["hand"]) == set(HAND_FIELDS) and set(doc["off_hand"]) == set(OFF_HAND_FIELDS)
 
 
+def test_the_second_example_is_further_from_the_builtins_than_erin():
+    op = get_operator(str(EXAMPLE.parent / "farid.toml"))
+    assert op.name == "farid" and op.name not in OPERATORS
+    # outside the built-ins' force (8-18 N) and speed (0.85-1.25) ranges, a large hand,
+    # the other hand dominant, small gestures, placed high toward the outside edge
+    assert op.force < min(b.force for b in OPERATORS.values())
+    assert op.speed < min(b.speed for b in OPERATORS.values())
+    assert op.hand.palm_length > max(b.hand.palm_length for b in OPERATORS.values())
+    assert op.dominant == "left" and op.amplitude < 1.0 and min(op.offset) > 0.0
+    doc = tomllib.loads((EXAMPLE.parent / "farid.toml").read_text())
+    assert set(doc) == set(TOP_KEYS)
+
+
 def test_missing_keys_take_the_dataclass_defaults_and_the_stem_is_the_name(tmp_path):
     path = tmp_path / "frida.toml"
     path.write_text("force = 15\n[hand]\npalm_width = 0.08\n")

@@ -14,8 +14,8 @@ from smi_console.server.schemas.train import JobStatus
 from smi_console.server.state import ConsoleState
 
 # A quick update (docs/results/iterative-loop.md, chosen by measurement there): replay
-# 200 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4.
-QUICK_REPLAY = 200
+# 400 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4.
+QUICK_REPLAY = 400
 QUICK_EPOCHS = 10
 QUICK_LR = 2e-4
 FULL_EPOCHS = 20

@@ -81,8 +81,12 @@ class Verdict(BaseModel):
 
     better: bool = Field(description="the verdict Activate follows")
     rule: str = Field(description="the rule, in words")
-    known: ComparedPart | MISSING = sometimes("on what the base model validated on")
-    fresh: ComparedPart | MISSING = sometimes("on the recordings new since the base model")
+    known: ComparedPart | MISSING = sometimes(
+        "on the validation trajectories the lineage's first model knew"
+    )
+    fresh: ComparedPart | MISSING = sometimes(
+        "on the validation recordings made since the lineage's first model"
+    )
 
 
 ModelMetrics.model_rebuild()

@@ -48,7 +48,7 @@ function renderResult(job) {
     .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])), key === "ceiling" ? el("td") : change(cur[key], neu[key]))));
   // The verdict's two parts: the recordings new since the active model and the known ones.
   const v = neu.comparison;
-  for (const [label, part, key] of v ? [["new recordings", v.fresh, "acc_after_action"], ["known trajectories", v.known, "acc"]] : []) {
+  for (const [label, part, key] of v ? [["recorded since the first model", v.fresh, "acc_after_action"], ["known trajectories", v.known, "acc"]] : []) {
     if (!part) continue;
     const a = part.current[key], b = part.new[key];
     rows.push(el("tr", {}, el("td", {}, el("b", {}, `${label} (${part.n_val}) ${key === "acc" ? "eq. 11" : "after action"}`)), el("td", {}, pct(a)), el("td", {}, pct(b)), change(a, b)));
