@@ -17,9 +17,9 @@ never written. Its registry holds the given model, active. Then, per round:
 3. **Retrain** (``POST /api/train``, the console's default: a quick update warm-started
    from the active model) and wait for it; the retrain's wall time is the job's.
 4. **Compare and activate**: the console's comparison measures the active model and the
-   new one on the same validation trajectories, apart on the recordings new since the
-   active model and on the known ones (:mod:`smi_console.classifier.compare`); the new
-   one is activated only if the console's verdict says it is better.
+   new one on the same validation trajectories, apart on the recordings made since the
+   lineage's first model and on the known ones (:mod:`smi_console.classifier.compare`);
+   the new one is activated only if the console's verdict says it is better.
 5. **Measure** the active model (in this process, read-only) on a held-out test set of
    the new operator, drawn once before round 1 by the generator with its own seed and
    never recorded, and on the original validation trajectories of the model (which
@@ -135,8 +135,8 @@ class RoundReport:
         candidate: the version the round's retrain registered.
         candidate_acc: its eq. 11 on the console's validation trajectories.
         baseline_acc: the active model's eq. 11 on the same trajectories.
-        fresh_val: validation trajectories new since the active model (the new
-            operator's, unseen by both models).
+        fresh_val: validation recordings made since the lineage's first model (the
+            new operator's, unseen by both models).
         fresh_after: ``(active, candidate)`` ACC after the action on those.
         activated: the candidate became the active model.
         active: the active version after the round.
