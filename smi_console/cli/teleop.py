@@ -42,15 +42,10 @@ def run(args: argparse.Namespace) -> int:
 
     steps, gap = load_script(args.script)
     hand = None
-    if args.operator is not None:
-        from dataclasses import replace
-
+    if args.operator is not None:  # its hand; steps that name no operator play its habits
         from smi_console.sim.operators import get_operator
 
         hand = get_operator(args.operator).hand
-        steps = [
-            replace(s, operator=args.operator) if s.operator == "default" else s for s in steps
-        ]
     classifier, name = None, None
     if args.model:
         from pathlib import Path
@@ -59,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
         classifier, name = StreamingClassifier.load(args.model), Path(args.model).name
     scene = build_teleop_scene(args.support, hand=hand, seed=args.seed)
-    source = SimSource(scene, seed=args.seed)
+    source = SimSource(scene, seed=args.seed, operator=args.operator or "default")
     config = LoopConfig(mapping=MappingConfig.load(args.mapping))
     loop = TeleopLoop(scene, source, classifier, config, model_name=name)
     summary = run_script(loop, steps, gap, realtime=args.realtime)
