@@ -28,6 +28,11 @@ import numpy as np
 from smi_console.classifier.evaluate import Metrics
 
 FORGET_TOLERANCE = 0.01  # eq. 11 on the known validation trajectories (issue 18: 1 point)
+RULE = (
+    "the recordings since the first model read better (ACC after the action; on a tie, a "
+    "higher eq. 11 overall) and at most 1 point of eq. 11 lost on the known trajectories; "
+    "without new ones, a higher eq. 11"
+)  # the verdict in words, as the Train tab shows it
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ stratified_split` over the store's ids, seeded by ``config.seed``), the same
 :func:`~smi_console.classifier.trainer.fit`, the same metrics beside the data's ceiling.
 A warm start from a model with a record of what it knew (``trained.json``) keeps that
 model's roles: what it trained on stays training data, what it validated on stays
-validation data, and only new trajectories take their role from the split; the base
+validation data, and new trajectories take their role from their content
+(:func:`~.store_io.content_role`); the base
 model is evaluated beside the new one on the same validation trajectories.
 """
 
@@ -28,7 +29,7 @@ from smi_console.classifier.replay import ReplayPlan, plan_replay
 from smi_console.classifier.train import Callback, Cancel, TrainConfig
 from smi_console.classifier.trainer import TrainResult, fit
 from smi_console.data.records import TrajectoryRecord
-from smi_console.data.trained import read_trained, signal_key, write_trained
+from smi_console.data.trained import Trained, load_trained, signal_key, write_trained
 from smi_console.errors import TrainingError, UnknownNameError
 from smi_console.skin.frame import Modality, Side
 
@@ -118,8 +119,9 @@ def train_model(
     from smi_console.skin.frame import columns_for
 
     cfg = request.config
+    base = load_trained(request.init) if request.init is not None else None
     plans: list[ReplayPlan] = []
-    select = _replay_selector(request, plans)
+    select = _replay_selector(request, base, plans)
     with Store.open(request.data, readonly=True) as store:
         data = load_split(
             store,
@@ -127,7 +129,7 @@ def train_model(
             seed=cfg.seed,
             val_fraction=cfg.val_fraction,
             select_train=select,
-            roles=_roles(request),
+            roles=None if base is None else (base.train, base.val),
         )
     if len(data.y) < 2:
         raise TrainingError(
@@ -169,18 +171,14 @@ def train_model(
     if val.size and not result.cancelled:
         metrics = _evaluate(result.model, result.info, data, val, request.classes)
         if request.init is not None:  # the base model on the same trajectories, beside it
-            comparison = _compare(request, result, data, val, metrics)
+            comparison = _compare(request, base, result, data, val, new=metrics)
     val_ids = tuple(int(data.ids[i]) for i in val)
     plan = plans[-1] if plans else None
     if request.out is not None and not result.cancelled:
-        _write_trained(request, data, val)
+        _write_trained(request.out, base, data, val)
         extra: dict[str, object] = {"validation_ids": list(val_ids)}
         if plan is not None:
-            extra["replay"] = {
-                "new": len(plan.new),
-                "replayed": len(plan.replayed),
-                "known": plan.known,
-            }
+            extra["replay"] = plan.counts()
         if request.train_sides is not None:
             extra["train_sides"] = list(request.train_sides)
         if metrics is not None:
@@ -191,15 +189,13 @@ def train_model(
 
 
 def _replay_selector(
-    request: TrainRequest, plans: list[ReplayPlan]
+    request: TrainRequest, base: Trained | None, plans: list[ReplayPlan]
 ) -> Callable[[list[TrajectoryRecord]], tuple[int, ...]] | None:
     """A quick update's choice of training trajectories (its plan appended to ``plans``),
     or ``None``: every one (no replay asked for, or a base model without a record)."""
-    if request.replay is None or request.init is None:
+    if request.replay is None or base is None:
         return None
-    known = read_trained(request.init)
-    if known is None:
-        return None
+    known = base.known
     replay, seed = int(request.replay), request.config.seed
 
     def select(records: list[TrajectoryRecord]) -> tuple[int, ...]:
@@ -209,20 +205,19 @@ def _replay_selector(
     return select
 
 
-def _write_trained(request: TrainRequest, data: SplitArrays, val: np.ndarray) -> None:
+def _write_trained(out: Path, base: Trained | None, data: SplitArrays, val: np.ndarray) -> None:
     """Record what the new model knows: its training and validation trajectories, and for a
-    warm start everything its base model knew."""
-    assert request.out is not None
+    warm start everything its base model knew, in the roles it knew them."""
     is_val = np.zeros(len(data.y), bool)
     is_val[val] = True
     train = {signal_key(k) for k, v in zip(data.signals, is_val, strict=True) if not v}
     validated = {signal_key(k) for k, v in zip(data.signals, is_val, strict=True) if v}
     origin = None
-    if request.init is not None:  # the base's roles, also of trajectories not in this store
-        train |= read_trained(request.init, "train") or frozenset()
-        validated |= (read_trained(request.init, "val") or frozenset()) - train
-        origin = read_trained(request.init, "origin")
-    write_trained(request.out, train, validated, origin)
+    if base is not None:  # the base's roles, also of trajectories not in this store
+        train |= base.train
+        validated |= base.val - train
+        origin = base.origin
+    write_trained(out, train, validated, origin)
 
 
 def _evaluate(
@@ -255,18 +250,14 @@ def _layout(request: TrainRequest) -> ModelConfig | None:
     return read_info(request.init).config
 
 
-def _roles(request: TrainRequest) -> tuple[frozenset[str], frozenset[str]] | None:
-    """A warm start's base model's trained and validated keys (they keep their roles in
-    the grown store), or ``None``: no warm start, or a base without a record."""
-    if request.init is None:
-        return None
-    trained = read_trained(request.init, "train")
-    validated = read_trained(request.init, "val")
-    return None if trained is None or validated is None else (trained, validated)
-
-
 def _compare(
-    request: TrainRequest, result: TrainResult, data: SplitArrays, val: np.ndarray, new: Metrics
+    request: TrainRequest,
+    base: Trained | None,
+    result: TrainResult,
+    data: SplitArrays,
+    val: np.ndarray,
+    *,
+    new: Metrics,
 ) -> Comparison:
     """The new model beside its base on the validation rows (known vs new since the base);
     one forward pass per model, the parts' metrics from its predictions."""
@@ -275,8 +266,8 @@ def _compare(
     from smi_console.classifier.trainer import load_sequences_for
 
     assert request.init is not None
-    # new: recorded since the lineage's first model (None: no record, every row is known)
-    known = read_trained(request.init, "origin")
+    # new: recorded since the lineage's first model (no record: every row is known)
+    known = None if base is None else base.origin
     is_new = np.array(
         [known is not None and signal_key(data.signals[i]) not in known for i in val],
         dtype=bool,

@@ -34,6 +34,10 @@ class ReplayPlan:
     replayed: tuple[int, ...]
     known: int
 
+    def counts(self) -> dict[str, int]:
+        """How many were new, replayed and known (a model's ``metrics.replay``)."""
+        return {"new": len(self.new), "replayed": len(self.replayed), "known": self.known}
+
     @property
     def ids(self) -> tuple[int, ...]:
         """Every trajectory the update trains on, ascending."""

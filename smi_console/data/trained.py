@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -60,11 +61,24 @@ def write_trained(
     return path
 
 
-def read_trained(model_dir: str | Path, part: Part = "all") -> frozenset[str] | None:
-    """The keys a model trained (``part="train"``), validated (``"val"``) or either
-    (``"all"``) on, or those its lineage's first model knew (``"origin"``: its own
-    ``"all"`` for a first model); ``None`` when its folder has no record (a model from
-    before it).
+@dataclass(frozen=True)
+class Trained:
+    """A model's ``trained.json``: the keys it trained and validated on, and its lineage's
+    origin (its own keys for a first model)."""
+
+    train: frozenset[str]
+    val: frozenset[str]
+    origin: frozenset[str]
+
+    @property
+    def known(self) -> frozenset[str]:
+        """Every key the model trained or validated on."""
+        return self.train | self.val
+
+
+def load_trained(model_dir: str | Path) -> Trained | None:
+    """A model folder's record, read once; ``None`` when it has none (a model from before
+    it).
 
     Raises:
         ModelError: the file exists but is not such a record.
@@ -74,13 +88,27 @@ def read_trained(model_dir: str | Path, part: Part = "all") -> frozenset[str] | 
         return None
     try:
         body = json.loads(path.read_text())
-        if part == "origin" and "origin" in body:
-            parts: tuple[str, ...] = ("origin",)
-        else:
-            parts = ("train", "val") if part in ("all", "origin") else (part,)
-        return frozenset(str(k) for p in parts for k in body[p])
+        train = frozenset(str(k) for k in body["train"])
+        val = frozenset(str(k) for k in body["val"])
+        origin = frozenset(str(k) for k in body["origin"]) if "origin" in body else train | val
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ModelError(
             f"{path} is not a record of trained trajectories ({exc}); delete it to treat "
             "every trajectory as new"
         ) from exc
+    return Trained(train, val, origin)
+
+
+def read_trained(model_dir: str | Path, part: Part = "all") -> frozenset[str] | None:
+    """The keys a model trained (``part="train"``), validated (``"val"``) or either
+    (``"all"``) on, or those its lineage's first model knew (``"origin"``: its own
+    ``"all"`` for a first model); ``None`` when its folder has no record (a model from
+    before it).
+
+    Raises:
+        ModelError: the file exists but is not such a record.
+    """
+    record = load_trained(model_dir)
+    if record is None:
+        return None
+    return record.known if part == "all" else getattr(record, part)

@@ -416,13 +416,13 @@ def activate(client: ConsoleClient, version: str) -> None:
 
 
 def _active(client: ConsoleClient) -> tuple[str, Path]:
-    version = client.get("/api/models")["active"]
-    return version, _path(client, version)
+    models = client.get("/api/models")
+    return models["active"], _path(models, models["active"])
 
 
-def _path(client: ConsoleClient, version: str) -> Path:
-    """The folder of the registered model ``version``."""
-    entry = next(v for v in client.get("/api/models")["items"] if v["version"] == version)
+def _path(models: dict, version: str) -> Path:
+    """The folder of the registered model ``version`` in a ``GET /api/models`` answer."""
+    entry = next(v for v in models["items"] if v["version"] == version)
     return Path(entry["path"])
 
 
@@ -487,9 +487,10 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
             better = bool(verdict.get("better"))
             if better:
                 activate(client, job["version"])
-            cand = _path(client, job["version"])
+            models = client.get("/api/models")
+            cand = _path(models, job["version"])
             cand_test, cand_orig = score(cand, test), score(cand, data, orig_ids)
-            version, path = _active(client)
+            last = result.rounds[-1]  # kept out: the active model, and its scores, stay
             report = RoundReport(
                 round=r,
                 recordings=_count(data, cfg.operator),
@@ -505,9 +506,9 @@ def _simulate(cfg: LoopConfig, work: Path, say: Callable[[str], None]) -> LoopRe
                 if fresh is None
                 else (fresh["current"]["acc_after_action"], fresh["new"]["acc_after_action"]),
                 activated=better,
-                active=version,
-                new_operator=cand_test if better else score(path, test),
-                original=cand_orig if better else score(path, data, orig_ids),
+                active=models["active"],
+                new_operator=cand_test if better else last.new_operator,
+                original=cand_orig if better else last.original,
                 seconds=time.monotonic() - t0,
                 candidate_new_operator=cand_test,
                 candidate_original=cand_orig,

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # the worker imports torch only inside the child process
+    from smi_console.classifier.evaluate import Metrics
 
 
 def train(
@@ -38,6 +41,7 @@ def train(
         values, class order), ``confusion``; for a warm start ``baseline``, the same of
         the base model on the same validation trajectories; for a quick update ``replay``.
     """
+    from smi_console.classifier.compare import RULE
     from smi_console.classifier.model import ModelConfig
     from smi_console.classifier.pipeline import TrainRequest, train_model
     from smi_console.classifier.train import TrainConfig
@@ -85,15 +89,13 @@ def train(
         return {"acc": None, "n_val": 0, "epochs": len(outcome.result.history)}
     extra: dict[str, Any] = {}
     if outcome.replay is not None:
-        extra["replay"] = _plan(outcome.replay)
+        extra["replay"] = outcome.replay.counts()
     c = outcome.comparison
     if c is not None:  # the base model on the same validation trajectories, and the verdict
         extra["baseline"] = {**_summary(c.base), "n_val": len(outcome.val_ids)}
         extra["comparison"] = {
             "better": c.better,
-            "rule": "the recordings since the first model read better (ACC after the action; "
-            "on a tie, a higher eq. 11 overall) and at most 1 point of eq. 11 lost on the "
-            "known trajectories; without new ones, a higher eq. 11",
+            "rule": RULE,
             **{
                 part: {
                     "n_val": pair[0].n_trajectories,
@@ -114,7 +116,7 @@ def train(
     }
 
 
-def _summary(m: Any) -> dict[str, Any]:
+def _summary(m: Metrics) -> dict[str, Any]:
     from smi_console.classes import CLASS_SLUGS
 
     return {
@@ -125,7 +127,3 @@ def _summary(m: Any) -> dict[str, Any]:
         "per_class": [m.per_class_acc.get(c) for c in CLASS_SLUGS],
         "confusion": m.confusion,
     }
-
-
-def _plan(plan: Any) -> dict[str, int]:
-    return {"new": len(plan.new), "replayed": len(plan.replayed), "known": plan.known}
