@@ -23,7 +23,7 @@ import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
 from smi_console.classifier.compare import Comparison, compare
-from smi_console.classifier.evaluate import Metrics, evaluate_model
+from smi_console.classifier.evaluate import Metrics
 from smi_console.classifier.model import ModelConfig
 from smi_console.classifier.replay import ReplayPlan, plan_replay
 from smi_console.classifier.train import Callback, Cancel, TrainConfig
@@ -36,6 +36,7 @@ from smi_console.skin.frame import Modality, Side
 if TYPE_CHECKING:
     from smi_console.classifier.checkpoint import ModelInfo
     from smi_console.classifier.model import ContactLSTM
+    from smi_console.classifier.sequences import Sequences
     from smi_console.classifier.store_io import SplitArrays
 
 
@@ -169,9 +170,10 @@ def train_model(
     val = result.val_idx
     metrics = comparison = None
     if val.size and not result.cancelled:
-        metrics = _evaluate(result.model, result.info, data, val, request.classes)
+        seqs, pred = _predict(result.model, result.info, data, val)
+        metrics = _metrics(pred, seqs, data, val, request.classes)
         if request.init is not None:  # the base model on the same trajectories, beside it
-            comparison = _compare(request, base, result, data, val, new=metrics)
+            comparison = _compare(request, base, data, val, new=(seqs, pred, metrics))
     val_ids = tuple(int(data.ids[i]) for i in val)
     plan = plans[-1] if plans else None
     if request.out is not None and not result.cancelled:
@@ -220,19 +222,30 @@ def _write_trained(out: Path, base: Trained | None, data: SplitArrays, val: np.n
     write_trained(out, train, validated, origin)
 
 
-def _evaluate(
-    model: ContactLSTM,
-    info: ModelInfo,
+def _predict(
+    model: ContactLSTM, info: ModelInfo, data: SplitArrays, rows: np.ndarray
+) -> tuple[Sequences, np.ndarray]:
+    """``model``'s input (its own columns of the frames) on ``rows`` of ``data`` and the
+    class it predicts at every step."""
+    from smi_console.classifier.evaluate import predict
+    from smi_console.classifier.trainer import load_sequences_for
+
+    seqs = load_sequences_for(info, data.x[rows], data.y[rows])
+    return seqs, predict(model, seqs)
+
+
+def _metrics(
+    pred: np.ndarray,
+    seqs: Sequences,
     data: SplitArrays,
     rows: np.ndarray,
     classes: tuple[str, ...],
 ) -> Metrics:
-    """``model``'s metrics on ``rows`` of ``data`` (its own columns of the frames)."""
-    from smi_console.classifier.trainer import load_sequences_for
+    """The metrics of predictions ``pred`` on ``rows`` of ``data`` (``seqs``: their input)."""
+    from smi_console.classifier.evaluate import compute_metrics
 
-    seqs = load_sequences_for(info, data.x[rows], data.y[rows])
-    return evaluate_model(
-        model,
+    return compute_metrics(
+        pred,
         seqs,
         classes,
         [data.action_steps[i] for i in rows],
@@ -253,17 +266,15 @@ def _layout(request: TrainRequest) -> ModelConfig | None:
 def _compare(
     request: TrainRequest,
     base: Trained | None,
-    result: TrainResult,
     data: SplitArrays,
     val: np.ndarray,
     *,
-    new: Metrics,
+    new: tuple[Sequences, np.ndarray, Metrics],
 ) -> Comparison:
     """The new model beside its base on the validation rows (known vs new since the base);
-    one forward pass per model, the parts' metrics from its predictions."""
+    one forward pass per model (the new model's is ``new``: its input, predictions and
+    metrics on every row), the parts' metrics from its predictions."""
     from smi_console.classifier.checkpoint import load_model
-    from smi_console.classifier.evaluate import compute_metrics, predict
-    from smi_console.classifier.trainer import load_sequences_for
 
     assert request.init is not None
     # new: recorded since the lineage's first model (no record: every row is known)
@@ -272,23 +283,16 @@ def _compare(
         [known is not None and signal_key(data.signals[i]) not in known for i in val],
         dtype=bool,
     )
-    models = {"base": load_model(request.init), "new": (result.model, result.info)}
-    seqs = {
-        k: load_sequences_for(info, data.x[val], data.y[val]) for k, (_, info) in models.items()
-    }
-    preds = {k: predict(models[k][0], seqs[k]) for k in models}
+    seqs_new, pred_new, metrics_new = new
+    seqs = {"new": seqs_new}
+    preds = {"new": pred_new}
+    seqs["base"], preds["base"] = _predict(*load_model(request.init), data, val)
     pos = {int(r): k for k, r in enumerate(val)}
 
     def evaluate(which: str, rows: np.ndarray) -> Metrics:
         if which == "new" and rows.size == val.size:
-            return new
+            return metrics_new
         at = np.array([pos[int(r)] for r in rows], dtype=np.int64)
-        return compute_metrics(
-            preds[which][at],
-            seqs[which].subset(at),
-            request.classes,
-            [data.action_steps[i] for i in rows],
-            onsets=[data.onsets[i] for i in rows],
-        )
+        return _metrics(preds[which][at], seqs[which].subset(at), data, rows, request.classes)
 
-    return compare(new, evaluate, val, is_new)
+    return compare(metrics_new, evaluate, val, is_new)

@@ -32,6 +32,8 @@ def learning_curve_png(history: Sequence[dict[str, Any]], path: str | Path) -> P
         ep,
         [np.nan if h["val_acc"] is None else h["val_acc"] for h in history],
         color="tab:orange",
+        marker="o",  # epochs without validation (validate_every > 1) leave gaps
+        markersize=3,
         label="validation ACC",
     )
     ax2.set_ylim(0.0, 1.0)

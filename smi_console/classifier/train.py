@@ -49,6 +49,8 @@ class TrainConfig:
     threads: int | None = None  # torch CPU threads (None: leave torch's setting)
     std_floor: float = 0.01  # lower bound of the per-column normalisation std
     progress: bool = True  # show a tqdm bar per epoch
+    validate_every: int = 1  # validate after every n-th epoch and after the last (a quick
+    #   update validates once, at the end: the comparison reads the final model anyway)
     # Options beside the paper's recipe (defaults: the paper's), each with an ablation in
     # docs/results/classifier.md:
     augment: AugmentOption = "none"  # device: each trajectory read through another
@@ -57,7 +59,7 @@ class TrainConfig:
     #   Gaussian) or averaged (gamma then weighs one column's NLL per step)
 
     def __post_init__(self) -> None:
-        for name in ("epochs", "batch_size", "chunk"):
+        for name in ("epochs", "batch_size", "chunk", "validate_every"):
             if int(getattr(self, name)) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.precision not in ("auto", "fp32", "bf16"):

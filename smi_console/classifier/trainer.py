@@ -251,11 +251,12 @@ def fit(
     run = saver.restore(optimizer) if resume else RunState()
 
     for epoch in range(run.epoch + 1, config.epochs + 1):
+        validate = epoch % config.validate_every == 0 or epoch == config.epochs
         report = run_epoch(
             model,
             optimizer,
             train,
-            val,
+            val if validate else None,
             epoch=epoch,
             config=config,
             device=device,

@@ -33,6 +33,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--operator", default="alice", help="hand profile (default alice)")
     p.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     p.add_argument("--jobs", type=int, default=1, help="seeds run in parallel processes")
+    p.add_argument(
+        "--base",
+        choices=("lock", "free"),
+        default="lock",
+        help="lock: the operator locks the base for every step that does not move it "
+        "(default); free: the base stays free throughout",
+    )
     p.add_argument("--json", action="store_true", help="print the runs and the summary as JSON")
     p.add_argument("--record", help="save each run as an episode in this folder")
     p.add_argument("--plot", help="draw the paper's Fig. 8 of the first seed to this PNG")
@@ -50,6 +57,7 @@ class _Job:
     support: str
     record: str | None
     keep: bool  # return the result too (the first seed, to plot)
+    base_lock: bool = True
 
 
 def _one(job: _Job) -> tuple[dict, object | None]:
@@ -62,7 +70,10 @@ def _one(job: _Job) -> tuple[dict, object | None]:
     task = get_task(job.task)
     clf, name = load_classifier(job.model)
     config = DemoConfig(
-        seed=job.seed, support=job.support, operator=OperatorConfig(profile=job.operator)
+        seed=job.seed,
+        support=job.support,
+        operator=OperatorConfig(profile=job.operator),
+        base_lock=job.base_lock,
     )
     recorder = None
     if job.record:
@@ -87,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
     get_operator(args.operator)
     jobs = [
         _Job(args.task, args.first_seed + i, args.model, args.operator, args.support,
-             args.record, i == 0 and bool(args.plot))
+             args.record, i == 0 and bool(args.plot), args.base == "lock")
         for i in range(args.seeds)
     ]  # fmt: skip
     runs, first = [], None

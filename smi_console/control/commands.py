@@ -15,7 +15,8 @@ from typing import Any
 from smi_console.sources.intents import Inject, Poke, StopInject
 
 __all__ = [
-    "EStop", "Inject", "Intent", "Poke", "Release", "ResetScene", "StopInject", "SwapModel", "Teleop",
+    "BaseLock", "EStop", "Inject", "Intent", "Poke", "Release", "ResetScene", "StopInject", "SwapModel",
+    "Teleop",
 ]  # fmt: skip
 
 
@@ -39,6 +40,15 @@ class Teleop:
 
 
 @dataclass(frozen=True)
+class BaseLock:
+    """Lock or free the mobile base: locked, the wheel commands are computed but not applied
+    (the arms and grippers still follow), so a misread push or pull cannot drive the base
+    during work that does not need it."""
+
+    locked: bool  # new state
+
+
+@dataclass(frozen=True)
 class ResetScene:
     """Put the robot back to its home keyframe and clear classifier and mapping state."""
 
@@ -56,4 +66,4 @@ class SwapModel:
     name: str | None = None  # shown in snapshots (default: the folder name)
 
 
-Intent = Inject | StopInject | Poke | EStop | Release | Teleop | ResetScene | SwapModel
+Intent = Inject | StopInject | Poke | EStop | Release | Teleop | BaseLock | ResetScene | SwapModel

@@ -37,6 +37,7 @@ from smi_console.worker import Worker
 from .actuation import RobotActuators
 from .classifier import Classifier
 from .commands import (
+    BaseLock,
     EStop,
     Inject,
     Intent,
@@ -52,12 +53,13 @@ from .frames import twists_in_base
 from .history import FrameRing
 from .ik import DualArmIK, IKConfig
 from .latency import LatencyMeter
-from .mapping import N_COMMANDS, Mapper, MappingConfig
+from .mapping import COMMAND_NAMES, N_COMMANDS, Mapper, MappingConfig
 from .safety import SafetyConfig, SafetyMonitor
 from .snapshot import Snapshot, compose, frozen
 from .timing import Clock, Pacer, StageTimer, raise_thread_priority
 
 FRAME_S = 0.01
+_BASE = (COMMAND_NAMES.index("wheel"),)  # the commands a base lock holds at zero
 Drive = Callable[[float], np.ndarray]  # loop time (s) -> (2, 8) commands the robot obeys
 
 
@@ -71,6 +73,7 @@ class LoopConfig:
         ik: arm IK weights and limits.
         ik_every: run the IK every this many 100 Hz ticks.
         teleop: teleoperation enabled at start.
+        base_locked: the mobile base locked at start (wheel commands not applied).
         onset_force_n: contact onset for the latency measure: total force crossing this (N).
         max_lag_s: in real time, a loop this far behind wall time drops the lag (counted
             in ``lost_s``) instead of catching up by ticking without waiting.
@@ -85,6 +88,7 @@ class LoopConfig:
     ik: IKConfig = field(default_factory=IKConfig)
     ik_every: int = 1
     teleop: bool = True
+    base_locked: bool = False
     onset_force_n: float = 0.5
     max_lag_s: float = 0.1
     priority: int = -10
@@ -136,6 +140,7 @@ class TeleopLoop:
         self._history = FrameRing(cfg.history)  # ticks with a good frame
         self._worker = Worker("smi-teleop", self.run_realtime)
         self.teleop = cfg.teleop
+        self.base_locked = cfg.base_locked
         self.last_error = ""
         self.pacer = Pacer(FRAME_S, cfg.max_lag_s)
         self.priority: int | None = None  # the real-time thread's niceness, once started
@@ -251,6 +256,8 @@ class TeleopLoop:
             self.safety.release(t)
         elif isinstance(intent, Teleop):
             self.teleop = bool(intent.enabled)
+        elif isinstance(intent, BaseLock):
+            self.base_locked = bool(intent.locked)
         elif isinstance(intent, ResetScene):
             self.scene.reset()
             self._reset_state()
@@ -339,7 +346,12 @@ class TeleopLoop:
         self.commands_raw = self.mapper.command()
         probs, force = self.mapper.averaged()
         gated = self.safety.gate(
-            self.commands_raw, t, probs @ self._no_touch, force, self._fresh(t)
+            self.commands_raw,
+            t,
+            probs @ self._no_touch,
+            force,
+            self._fresh(t),
+            locked=_BASE if self.base_locked else (),
         )
         self.commands = gated if self.teleop else np.zeros_like(gated)
 
@@ -381,6 +393,7 @@ class TeleopLoop:
             commands_raw=frozen(self.commands_raw),
             commands=frozen(self.commands),
             teleop=self.teleop,
+            base_locked=self.base_locked,
             safety=self.safety.state(),
             ik_ok=True if res is None else res.ok,
             ik_message="" if res is None else res.message,

@@ -9,8 +9,9 @@ Every command passes :meth:`SafetyMonitor.gate` once per control tick. In order:
    :meth:`~SafetyMonitor.frame`: all 0 until ``recovery_frames`` good frames in a row.
 4. **Stop per side** on No touch (averaged p(no-touch) >= ``no_touch_prob``) or a
    pseudo-force below ``force_threshold_n``.
-5. **Limits**: each command clipped to ``max_velocity`` and its change per tick to
-   ``max_accel / rate``. Stops (1-4) are immediate: they bypass the acceleration limit.
+5. **Locked commands** (the base lock, ``gate(locked=...)``): held at 0 on both sides.
+6. **Limits**: each command clipped to ``max_velocity`` and its change per tick to
+   ``max_accel / rate``. Stops (1-5) are immediate: they bypass the acceleration limit.
 
 Each trip of 1-3 is counted and kept as a :class:`SafetyEvent` (the most recent
 ``max_events``).
@@ -185,6 +186,8 @@ class SafetyMonitor:
         no_touch_prob: np.ndarray | None = None,
         force_n: np.ndarray | None = None,
         side_ok: np.ndarray | None = None,
+        *,
+        locked: tuple[int, ...] = (),
     ) -> np.ndarray:
         """The commands that may be sent at loop time ``t``.
 
@@ -195,6 +198,9 @@ class SafetyMonitor:
             force_n: ``(2,)`` averaged ``|F_t|`` per side (N), if known.
             side_ok: ``(2,)`` whether each patch delivered a frame within the watchdog's
                 timeout (a patch that went silent stops its side only).
+            locked: command columns held at zero on both sides (the base lock: the
+                wheel); they stop at once, like the other stops, and start again from
+                zero under the acceleration limit once freed.
         """
         cmd = np.array(commands, dtype=np.float64, copy=True).reshape(2, N_COMMANDS)
         cmd[~np.isfinite(cmd)] = 0.0
@@ -220,6 +226,7 @@ class SafetyMonitor:
         cmd = np.clip(cmd, -self._vmax, self._vmax)
         step = np.clip(cmd - self._prev, -self._dmax, self._dmax)
         out = np.where(stop[:, None], 0.0, self._prev + step)
+        out[:, list(locked)] = 0.0
         out = np.where(np.abs(out) < 1e-12, 0.0, out)
         self._prev = out
         self._side_stopped = (bool(stop[0]), bool(stop[1]))

@@ -93,7 +93,8 @@ class Snapshot:
         classes: class order of ``probs``.
         ft: ``(2, 3)`` pseudo-force per patch (N, patch frame).
         commands_raw: ``(2, 8)`` mapped commands before safety (command frames).
-        commands: ``(2, 8)`` commands applied (after safety and the teleop switch).
+        commands: ``(2, 8)`` commands applied (after safety, the teleop switch and the
+            base lock).
         teleop: whether teleoperation is enabled.
         safety: the safety layer's state.
         ik_ok: whether the last IK step was solved and applied.
@@ -114,6 +115,7 @@ class Snapshot:
         model: name of the active classifier, ``None`` when off.
         last_error: the last intent that failed, as text.
         task: the demonstration task of a task scene, ``None`` in the plain scene.
+        base_locked: whether the mobile base is locked (wheel commands not applied).
     """
 
     seq: int
@@ -149,6 +151,7 @@ class Snapshot:
     model: str | None = None
     last_error: str = ""
     task: TaskStatus | None = None
+    base_locked: bool = False
 
 
 _ZERO_POSE: Pose = (frozen(np.zeros(3)), frozen(np.array([1.0, 0.0, 0.0, 0.0])))
@@ -160,6 +163,7 @@ def blank_snapshot(
     *,
     safety: SafetyState,
     teleop: bool = False,
+    base_locked: bool = False,
     classes: tuple[str, ...] = (),
     source: SourceStatus | None = None,
     model: str | None = None,
@@ -196,4 +200,5 @@ def blank_snapshot(
         rtf=rtf,
         source=source,
         model=model,
+        base_locked=base_locked,
     )

@@ -17,7 +17,7 @@ import numpy as np
 
 from smi_console.classes import CLASS_SLUGS
 from smi_console.control.classifier import Classifier
-from smi_console.control.commands import Inject, StopInject
+from smi_console.control.commands import BaseLock, Inject, StopInject
 from smi_console.control.loop import LoopConfig, TeleopLoop
 from smi_console.control.mapping import MappingConfig
 from smi_console.control.snapshot import Snapshot
@@ -49,6 +49,10 @@ class DemoConfig:
         operator: the simulated operator's habits.
         mapping: the mapping file (``None``: the packaged one).
         settle_s: the robot and the objects settle this long before the operator starts.
+        base_lock: the operator locks the mobile base (the console's *Base* button) for
+            every step whose goal does not move the base and frees it for those that do;
+            ``False``: the base stays free throughout, and a push or pull misread at the
+            landing of another motion drives the wheels (docs/demos.md).
     """
 
     seed: int = 0
@@ -56,6 +60,7 @@ class DemoConfig:
     operator: OperatorConfig = OperatorConfig()  # noqa: RUF009 (frozen)
     mapping: str | None = None
     settle_s: float = 0.5
+    base_lock: bool = True
 
 
 @dataclass(frozen=True)
@@ -214,6 +219,7 @@ class _Run:
         step = self.steps[self.k]
         if self.goal is None:
             self.goal = step.goal(view)
+            self._lock_base(self.goal.base_x is None)
         if step.done(view) if step.done is not None else reached(view, self.goal):
             self.k += 1
             self.goal = None
@@ -227,6 +233,13 @@ class _Run:
             self.next_decision = view.t + self.config.operator.settle_s
             return
         self._start(action, view)
+
+    def _lock_base(self, locked: bool) -> None:
+        """Lock the base for a goal that does not move it, free it for one that does (a
+        click on the console's *Base* button; with ``base_lock`` off it stays free)."""
+        locked = locked and self.config.base_lock
+        if locked != self.loop.base_locked:
+            self.loop.submit(BaseLock(locked))
 
     def _start(self, action: Action, view: TaskView) -> None:
         op = self.config.operator

@@ -63,6 +63,7 @@ def safety_json(snap: Snapshot, *, simulation: bool, loop_error: str | None) -> 
         "side_stopped": list(st.side_stopped),
         "side_stale": list(st.side_stale),
         "teleop": bool(snap.teleop),
+        "base_locked": bool(snap.base_locked),
         "ik": "ok" if snap.ik_ok else snap.ik_message,
         "simulation": simulation,
         "last_event": None if ev is None else ev.detail,

@@ -21,6 +21,7 @@ from smi_console.control.safety import SafetyState
 from smi_console.control.snapshot import Snapshot, blank_snapshot
 from smi_console.control.timing import Pacer
 from smi_console.server.live import (
+    BaseLock,
     Command,
     EStop,
     Inject,
@@ -52,6 +53,7 @@ class IdleLoop:
         self._worker = Worker("smi-idle-loop", self._run)
         self._estop = False
         self._teleop = False
+        self._base_locked = False
         self._model: str | None = None
         self._inject_until = 0.0
         self._injecting: dict[str, Injection] | None = None
@@ -81,6 +83,7 @@ class IdleLoop:
             t,
             safety=safety,
             teleop=self._teleop,
+            base_locked=self._base_locked,
             classes=CLASS_SLUGS,
             source=source,
             model=self._model,
@@ -118,6 +121,8 @@ class IdleLoop:
             self._estop = False
         elif isinstance(cmd, Teleop):
             self._teleop = bool(cmd.enabled) and not self._estop
+        elif isinstance(cmd, BaseLock):
+            self._base_locked = bool(cmd.locked)
         elif isinstance(cmd, SwapModel):
             self._model = cmd.name or (None if cmd.model_dir is None else Path(cmd.model_dir).name)
         elif isinstance(cmd, Inject):

@@ -30,6 +30,7 @@ Poke = commands.Poke
 EStop = commands.EStop
 Release = commands.Release
 Teleop = commands.Teleop
+BaseLock = commands.BaseLock
 ResetScene = commands.ResetScene
 SwapModel = commands.SwapModel
 

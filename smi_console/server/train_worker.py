@@ -31,7 +31,8 @@ def train(
         out_dir: the new model folder.
         options: ``epochs``, ``seed``, ``val_fraction``, ``base_model`` (warm start
             folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``, ``lr``,
-            ``replay`` (with a base model: a quick update, ``TrainRequest.replay``).
+            ``replay`` (with a base model: a quick update, ``TrainRequest.replay``),
+            ``validate_every`` (``TrainConfig.validate_every``).
         report: receives ``epoch``, ``epochs``, ``loss``, ``train_acc``, ``val_acc``.
         cancelled: true once the user cancelled.
 
@@ -55,6 +56,7 @@ def train(
         optimizer=options.get("optimizer") or TrainConfig.optimizer,
         threads=int(options["threads"]) if options.get("threads") else None,  # None: the job's
         progress=False,
+        validate_every=int(options.get("validate_every") or 1),
     )
     base = options.get("base_model")
     model_cfg = None

@@ -200,3 +200,21 @@ def test_train_config_rejects_unknown_precision():
 
     with pytest.raises(ConfigError, match="auto, fp32 or bf16"):
         TrainConfig(precision="fp16")
+
+
+def test_validate_every_skips_validation_but_not_the_last_epoch_and_not_the_weights(tiny):
+    kw = dict(classes=CLASSES4, model_config=SMALL)
+    every = fit(tiny.x, tiny.y, config=quick_config(epochs=5), **kw)
+    sparse = fit(tiny.x, tiny.y, config=quick_config(epochs=5, validate_every=2), **kw)
+    val = [h["val_acc"] for h in sparse.history]
+    assert [v is None for v in val] == [True, False, True, False, False]  # 2, 4 and the last
+    for a, b in zip(every.history, sparse.history, strict=True):
+        assert a["loss"] == b["loss"]  # validation never changes the training
+        if b["val_acc"] is not None:
+            assert b["val_acc"] == a["val_acc"]
+        else:
+            assert b["eval_seconds"] < 1e-3
+    from smi_console.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="validate_every must be >= 1"):
+        TrainConfig(validate_every=0)

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from smi_console.classes import CLASS_SLUGS, class_index
-from smi_console.control.commands import EStop, Inject, Release, Teleop
+from smi_console.control.commands import BaseLock, EStop, Inject, Release, Teleop
 from smi_console.control.force import force_magnitude
 from smi_console.control.loop import TeleopLoop
 from smi_console.control.mapping import COMMAND_NAMES
@@ -102,6 +102,32 @@ def test_estop_latches_until_released_and_teleop_off_sends_nothing(robot_scene_f
     s = loop.run(0.2)
     assert np.all(s.commands == 0) and np.any(s.commands_raw != 0)
     assert s.safety.counts == {"estop": 1, "release": 1}
+
+
+def test_a_locked_base_holds_the_wheels_still_while_the_arms_follow(robot_scene_factory):
+    clf = FixedClassifier("push", "push")
+    loop = make_loop(robot_scene_factory, pressed_frames(600), clf)
+    assert loop.run(0.5).commands[0, WHEEL] > 0
+    loop.submit(BaseLock(True))
+    loop.tick()
+    while loop.seq % 5:  # the next command tick stops the wheels at once
+        loop.tick()
+    s = loop.snapshot()
+    assert s.base_locked and np.all(s.commands[:, WHEEL] == 0)
+    assert np.all(s.commands_raw[:, WHEEL] > 0)  # computed, not applied
+    x0 = loop.run(0.5).base[0].copy()  # it was driving: it comes to rest
+    clf.set("push", "torque-right")
+    s = loop.run(1.0)
+    assert s.commands[1, VX] > 0 and np.all(s.commands[:, WHEEL] == 0)  # the arm follows
+    assert np.linalg.norm(s.base[0] - x0) < 0.002  # the base stayed put
+    clf.set("push", "push")
+    loop.submit(BaseLock(False))
+    loop.tick()
+    while loop.seq % 5:
+        loop.tick()
+    first = loop.snapshot().commands[0, WHEEL]
+    assert 0 < first <= loop.config.safety.max_accel[WHEEL] / 20 + 1e-9  # starts from zero
+    assert not loop.run(0.5).base_locked
 
 
 def test_push_on_both_patches_drives_forward_and_opposite_pushes_turn(robot_scene_factory):

@@ -59,9 +59,15 @@ def test_move_the_box_with_both_arms_synchronised_with_the_oracle() -> None:
     on the goal and was lifted off the table on the way."""
     task = get_task("box")
     heights: list[float] = []
-    r = run_demo(task, DemoConfig(seed=1), on_tick=lambda s, v, n, sc: heights.append(
-        float(v.bodies["box"][2])))  # fmt: skip
+    locked: list[bool] = []
+
+    def on_tick(s, v, n, sc) -> None:
+        heights.append(float(v.bodies["box"][2]))
+        locked.append(s.base_locked)
+
+    r = run_demo(task, DemoConfig(seed=1), on_tick=on_tick)
     assert r.success, r.summary()
+    assert not locked[0] and all(locked[5:])  # no goal moves the base: locked from the first
     both = [m for m in r.motions if m.step == "carry it to the goal"]
     assert {m.side for m in both} == {"left", "right"}
     assert {(m.t0, m.t1) for m in both if m.side == "left"} & {

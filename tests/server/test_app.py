@@ -83,6 +83,19 @@ def test_estop_latches_until_released_and_blocks_teleop(client: TestClient) -> N
     assert s["estop"] is False and s["teleop"] is True
 
 
+def test_the_base_lock_reaches_the_loop_and_shows_in_the_tick(client: TestClient) -> None:
+    assert client.get("/api/status").json()["safety"]["base_locked"] is False
+    r = client.post("/api/base-lock", json={"locked": True})
+    assert r.json() == {"queued": "base-lock", "locked": True}
+    time.sleep(0.1)
+    assert client.get("/api/status").json()["safety"]["base_locked"] is True
+    client.post("/api/base-lock", json={"locked": False})
+    time.sleep(0.1)
+    assert client.get("/api/status").json()["safety"]["base_locked"] is False
+    r = client.post("/api/base-lock", json={"locked": "maybe"})
+    assert r.status_code == 422
+
+
 def test_that_was_wrong_saves_the_last_375_frames_relabelled(
     client: TestClient, console_state: ConsoleState
 ) -> None:

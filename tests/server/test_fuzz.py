@@ -38,6 +38,7 @@ CHECKED_200 = {
     "POST /api/estop",
     "POST /api/estop/release",
     "POST /api/teleop",
+    "POST /api/base-lock",
     "POST /api/reset",
     "GET /api/record",
     "GET /api/counts",

@@ -398,6 +398,14 @@ class Flow:
         self.shot(shot)
         until(lambda: self.last()["injecting"] is None, 60, "the injection to end")
 
+    def base_lock(self) -> None:
+        self.page.click("#btn-base")
+        until(lambda: self.last()["safety"]["base_locked"], 30, "the base to lock")
+        until(lambda: self.page.inner_text("#btn-base") == "Base: locked", 10, "the button")
+        self.page.keyboard.press("b")  # the shortcut frees it again
+        until(lambda: not self.last()["safety"]["base_locked"], 30, "the base to be freed")
+        until(lambda: self.page.inner_text("#btn-base") == "Base: free", 10, "the button")
+
     def estop(self) -> None:
         self.page.click("#btn-estop")
         until(lambda: self.last()["safety"]["estop"], 30, "the e-stop to latch")
@@ -419,5 +427,6 @@ def test_console_flow_in_a_real_browser(console) -> None:
         flow.relabel_delete_undo()
         flow.retrain_and_activate()
         flow.inject_push("07-inject-new-model")  # the model just trained and activated
+        flow.base_lock()
         flow.estop()
     print(f"val ACC of the retrained model: {flow.job['metrics']['acc']:.3f}")

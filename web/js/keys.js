@@ -1,6 +1,6 @@
 // The keyboard shortcuts (the `?` overlay lists them); they call the panels' actions.
 import { choosePatch, fire, stepMotion, toggleHold } from "./panels/inject.js";
-import { estop, teleop } from "./panels/status.js";
+import { baseLock, estop, teleop } from "./panels/status.js";
 
 const $ = (id) => document.getElementById(id);
 
@@ -19,6 +19,7 @@ export function initKeys() {
     else if (k === "i" || k === "I") fire();
     else if (k === "h" || k === "H") toggleHold();
     else if (k === "t" || k === "T") teleop();
+    else if (k === "b" || k === "B") baseLock();
     else if (k === "1" || k === "2" || k === "3") choosePatch(+k - 1);
     else if (k === "[" || k === "]") stepMotion(k === "]" ? 1 : -1);
     else if (k === "r" || k === "R") $("btn-record").click();

@@ -1,4 +1,5 @@
-"""Injection, poke, e-stop, teleop and reset: each handler only queues a command."""
+"""Injection, poke, e-stop, teleop, the base lock and reset: each handler only queues a
+command."""
 
 from __future__ import annotations
 
@@ -10,7 +11,13 @@ from smi_console.server import live
 from smi_console.server.routers.body import Body
 from smi_console.server.routers.deps import check_class, check_operator, get_state
 from smi_console.server.routers.errors import ERROR_RESPONSES
-from smi_console.server.schemas.control import InjectQueued, PokeQueued, Queued, TeleopQueued
+from smi_console.server.schemas.control import (
+    BaseLockQueued,
+    InjectQueued,
+    PokeQueued,
+    Queued,
+    TeleopQueued,
+)
 from smi_console.server.state import ConsoleState
 from smi_console.skin.frame import N_CELLS
 
@@ -39,6 +46,12 @@ class TeleopRequest(Body):
     """Teleoperation on or off."""
 
     enabled: bool
+
+
+class BaseLockRequest(Body):
+    """The mobile base locked (wheel commands not applied) or free."""
+
+    locked: bool
 
 
 def _sides(patch: live.InjectSides) -> tuple[PatchSide, ...]:
@@ -94,6 +107,12 @@ def release(state: ConsoleState = Depends(get_state)) -> Queued:
 def teleop(req: TeleopRequest, state: ConsoleState = Depends(get_state)) -> TeleopQueued:
     state.loop.submit(live.Teleop(enabled=req.enabled))
     return TeleopQueued(queued="teleop", enabled=req.enabled)
+
+
+@router.post("/base-lock", summary="Lock or free the mobile base (the arms still follow)")
+def base_lock(req: BaseLockRequest, state: ConsoleState = Depends(get_state)) -> BaseLockQueued:
+    state.loop.submit(live.BaseLock(locked=req.locked))
+    return BaseLockQueued(queued="base-lock", locked=req.locked)
 
 
 @router.post("/reset", summary="Reset the scene to the home pose")

@@ -14,11 +14,13 @@ from smi_console.server.schemas.train import JobStatus
 from smi_console.server.state import ConsoleState
 
 # A quick update (docs/results/iterative-loop.md, chosen by measurement there): replay
-# 400 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4.
+# 400 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4,
+# validated once, after the last epoch (the comparison reads only the final model; a
+# validation pass after every epoch cost about 15 % of a quick update on 2 cores).
 QUICK_REPLAY = 400
 QUICK_EPOCHS = 10
 QUICK_LR = 2e-4
-FULL_EPOCHS = 20
+FULL_EPOCHS = 20  # a retrain that is not a quick update (a fresh model, a full fine-tune)
 
 router = APIRouter(prefix="/api", tags=["train"], responses=ERROR_RESPONSES)
 
@@ -73,6 +75,8 @@ def start(req: TrainRequest, state: ConsoleState = Depends(get_state)) -> JobSta
             opts["epochs"] = QUICK_EPOCHS if quick else FULL_EPOCHS
         if quick and opts["lr"] is None:
             opts["lr"] = QUICK_LR
+        if quick:  # validated once, after the last epoch (QUICK_EPOCHS' note)
+            opts["validate_every"] = opts["epochs"]
         if req.preset == "quick" and opts["base_model"] is None:
             opts.update(hidden=req.hidden or 32, optimizer="adam", batch_size=8)
             opts["lr"] = req.lr or 1e-2

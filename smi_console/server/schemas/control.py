@@ -39,3 +39,10 @@ class TeleopQueued(BaseModel):
 
     queued: Literal["teleop"]
     enabled: bool = Field(description="what was asked for")
+
+
+class BaseLockQueued(BaseModel):
+    """The base lock was switched (the tick's ``safety.base_locked`` shows it applied)."""
+
+    queued: Literal["base-lock"]
+    locked: bool = Field(description="what was asked for")

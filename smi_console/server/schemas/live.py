@@ -30,6 +30,9 @@ class Safety(BaseModel):
         description="per patch: stopped because that patch sent no frame within the watchdog's timeout"
     )
     teleop: bool = Field(description="teleoperation is enabled")
+    base_locked: bool = Field(
+        description="the mobile base is locked: wheel commands are computed but not applied"
+    )
     ik: str = Field(description='"ok", or why the last IK step was not applied')
     simulation: bool = Field(description="false: no physics (the idle stand-in loop)")
     last_event: str | None = Field(description="the latest safety event, in words")

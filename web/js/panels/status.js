@@ -19,6 +19,11 @@ export function teleop() {
   act(() => post("/api/teleop", { enabled: !on }), on ? "teleop disabled" : "teleop enabled");
 }
 
+export function baseLock() {
+  const locked = ui.last && ui.last.safety && ui.last.safety.base_locked;
+  act(() => post("/api/base-lock", { locked: !locked }), locked ? "base free" : "base locked");
+}
+
 // Where frames come from: a stream's rate and losses, a replay's position; "silent" is red.
 function renderSource(m) {
   const src = m.source;
@@ -46,6 +51,8 @@ function render(m) {
   $("btn-teleop").textContent = "Teleop: " + (sf.teleop ? "on" : "off");
   $("btn-teleop").classList.toggle("active", !!sf.teleop);
   pill("pill-teleop", sf.teleop ? "TELEOP ON" : "teleop off · T to enable", sf.teleop ? "ok" : "warn");
+  $("btn-base").textContent = "Base: " + (sf.base_locked ? "locked" : "free");
+  $("btn-base").classList.toggle("active", !!sf.base_locked);
   $("pill-teleop").title = sf.teleop ? "the robot follows the classified contact motions" : "commands are computed but not sent: press T or the Teleop button";
   const reason = sf.last_event || "";
   pill("pill-estop", sf.estop ? "E-STOP LATCHED" + (reason ? ": " + reason : "") : "e-stop free", sf.estop ? "bad" : "ok");
@@ -64,6 +71,7 @@ function render(m) {
 export function initStatus() {
   $("btn-estop").onclick = estop;
   $("btn-teleop").onclick = teleop;
+  $("btn-base").onclick = baseLock;
   $("btn-reset").onclick = () => act(() => post("/api/reset"), "scene reset");
   subscribe("tick", render);
   subscribe("conn", (ok) => pill("pill-conn", ok ? "connected" : "offline", ok ? "ok" : "bad"));
