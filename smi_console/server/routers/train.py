@@ -16,7 +16,7 @@ from smi_console.server.state import ConsoleState
 # A quick update (docs/results/iterative-loop.md, chosen by measurement there): replay
 # 400 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4,
 # validated once, after the last epoch (the comparison reads only the final model; a
-# validation pass after every epoch cost about 15 % of a quick update on 2 cores).
+# validation pass after every epoch cost 18 of a quick update's 144 s on 2 cores).
 QUICK_REPLAY = 400
 QUICK_EPOCHS = 10
 QUICK_LR = 2e-4
