@@ -46,7 +46,9 @@ class Box:
             Step("lift the box", lambda v: Goal("lift", ee=self._shift(v, [0.0, 0.0, LIFT_M]), together=True)),
             Step("carry it to the goal", lambda v: Goal("carry", ee=self._shift(v, self._to_goal(v)), together=True, tolerance_m=0.01)),
             Step("set it down", lambda v: Goal("lower", ee=self._shift(v, [0.0, 0.0, -LIFT_M + 0.005]), together=True, tolerance_m=0.006)),
-            Step("let go", lambda v: Goal("release", ee=self._shift_out(v, 0.04), together=True)),
+            # done when both hands are clear of the box (the success test's margin), not when
+            # the goal is reached within its tolerance: that could leave a finger on it
+            Step("let go", lambda v: Goal("release", ee=self._shift_out(v, 0.04), together=True), done=self._free),
         )  # fmt: skip
 
     def _at_faces(self, v: TaskView, gap: float) -> tuple:
@@ -82,11 +84,15 @@ class Box:
             self._z0 = float(box[2])
         near = np.linalg.norm(box[:2] - v.sites["box_goal"][:2]) <= GOAL_TOL_M
         down = abs(float(box[2]) - self._z0) < 0.01
-        free = all(
+        return bool(near and down and self._free(v))
+
+    def _free(self, v: TaskView) -> bool:
+        """Both hands' fingers at least 1 cm clear of the box's faces."""
+        box = v.bodies["box"]
+        return all(
             (v.ee[s][1] - box[1]) * OUT[s] > HALF_WIDTH_M + float(v.gripper[k]) + FINGER_M + 0.01
             for k, s in enumerate(SIDES)
         )
-        return bool(near and down and free)
 
     def failure(self, v: TaskView) -> str | None:
         if v.bodies["box"][2] < 0.5:
