@@ -52,6 +52,7 @@ def main() -> int:
             seed=args.seed,
             threads=args.threads,
             progress=False,
+            validate_every=int(epochs),  # as the console's quick update: once, at the end
         )
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "model"

@@ -273,8 +273,10 @@ def _compare(
 ) -> Comparison:
     """The new model beside its base on the validation rows (known vs new since the base);
     one forward pass per model (the new model's is ``new``: its input, predictions and
-    metrics on every row), the parts' metrics from its predictions."""
+    metrics on every row), the parts' metrics from its predictions. The base reads the
+    same input: a warm start has its base's columns (``fit`` checks them)."""
     from smi_console.classifier.checkpoint import load_model
+    from smi_console.classifier.evaluate import predict
 
     assert request.init is not None
     # new: recorded since the lineage's first model (no record: every row is known)
@@ -283,16 +285,14 @@ def _compare(
         [known is not None and signal_key(data.signals[i]) not in known for i in val],
         dtype=bool,
     )
-    seqs_new, pred_new, metrics_new = new
-    seqs = {"new": seqs_new}
-    preds = {"new": pred_new}
-    seqs["base"], preds["base"] = _predict(*load_model(request.init), data, val)
+    seqs, pred_new, metrics_new = new
+    preds = {"new": pred_new, "base": predict(load_model(request.init)[0], seqs)}
     pos = {int(r): k for k, r in enumerate(val)}
 
     def evaluate(which: str, rows: np.ndarray) -> Metrics:
         if which == "new" and rows.size == val.size:
             return metrics_new
         at = np.array([pos[int(r)] for r in rows], dtype=np.int64)
-        return _metrics(preds[which][at], seqs[which].subset(at), data, rows, request.classes)
+        return _metrics(preds[which][at], seqs.subset(at), data, rows, request.classes)
 
     return compare(metrics_new, evaluate, val, is_new)

@@ -226,7 +226,8 @@ class SafetyMonitor:
         cmd = np.clip(cmd, -self._vmax, self._vmax)
         step = np.clip(cmd - self._prev, -self._dmax, self._dmax)
         out = np.where(stop[:, None], 0.0, self._prev + step)
-        out[:, list(locked)] = 0.0
+        if locked:
+            out[:, list(locked)] = 0.0
         out = np.where(np.abs(out) < 1e-12, 0.0, out)
         self._prev = out
         self._side_stopped = (bool(stop[0]), bool(stop[1]))

@@ -126,7 +126,8 @@ def test_a_locked_base_holds_the_wheels_still_while_the_arms_follow(robot_scene_
     while loop.seq % 5:
         loop.tick()
     first = loop.snapshot().commands[0, WHEEL]
-    assert 0 < first <= loop.config.safety.max_accel[WHEEL] / 20 + 1e-9  # starts from zero
+    safety = loop.config.safety
+    assert 0 < first <= safety.max_accel[WHEEL] / safety.rate_hz + 1e-9  # starts from zero
     assert not loop.run(0.5).base_locked
 
 

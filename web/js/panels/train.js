@@ -46,7 +46,7 @@ function renderResult(job) {
   // What the data allow beside it: the share of steps at or after the action begins.
   [["ceiling (data allow)", "ceiling"], ["ACC after action", "acc_after_action"], ["ACC at last step", "acc_last"]]
     .forEach(([label, key]) => rows.push(el("tr", {}, el("td", {}, label), el("td", {}, pct(cur[key])), el("td", {}, pct(neu[key])), key === "ceiling" ? el("td") : change(cur[key], neu[key]))));
-  // The verdict's two parts: the recordings new since the active model and the known ones.
+  // The verdict's two parts: the recordings made since the lineage's first model and the known ones.
   const v = neu.comparison;
   for (const [label, part, key] of v ? [["recorded since the first model", v.fresh, "acc_after_action"], ["known trajectories", v.known, "acc"]] : []) {
     if (!part) continue;
