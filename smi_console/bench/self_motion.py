@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from smi_console.control.mapping import COMMAND_NAMES, N_COMMANDS
+from smi_console.control.safety import SafetyConfig
 from smi_console.skin.frame import SIDES
 
 SUPPORT_CHOICES = ("elastomer", "pla", "both")
@@ -54,8 +55,8 @@ ARM_SWEEP_M = 0.04  # end-effector sweep, forth and back in one segment (m)
 ARM_TURN_RAD = 0.3  # end-effector turn about the outward axis, forth and back (rad)
 WHEEL_RAD_S = 3.0  # forward/back wheel speed (rad/s; 0.24 m/s on 8 cm wheels)
 TURN_RAD_S = 2.0  # wheel speed of a turn on the spot (rad/s, opposite per side)
-WHEEL_ACCEL = 40.0  # rad/s^2: the safety layer's acceleration limit of the wheel command
 _WHEEL = COMMAND_NAMES.index("wheel")
+WHEEL_ACCEL = SafetyConfig().max_accel[_WHEEL]  # rad/s^2: the safety layer's wheel limit
 # (the arm command that sweeps, or None; (left wheel, right wheel) in rad/s), in this order
 _SEGMENTS: tuple[tuple[str | None, tuple[float, float]], ...] = (
     ("vx", (0.0, 0.0)),  # end effectors forward and back

@@ -44,7 +44,12 @@ class SafetyConfig:
         recovery_frames: good frames in a row needed to clear a malformed-frame fault.
         rate_hz: control rate the acceleration limit is applied at (Hz).
         max_velocity: per command, the largest magnitude let through (command units).
-        max_accel: per command, the largest change per second (command units / s).
+        max_accel: per command, the largest change per second (command units / s). The
+            wheel's 12.5 rad/s^2 is 1.0 m/s^2 at the 8 cm rim, the linear acceleration
+            limit of PAL Robotics' PMB2 base (TIAGo's; ``mobile_base_controller.yaml`` of
+            pal-robotics/pmb2_robot). An earlier 40 rad/s^2 (3.2 m/s^2) had no source, and
+            it tore the cart's grips out of the grippers when the push started
+            (docs/demos.md).
         max_events: how many recent events are kept (counts are kept for all).
     """
 
@@ -54,7 +59,7 @@ class SafetyConfig:
     recovery_frames: int = 5
     rate_hz: float = 20.0
     max_velocity: tuple[float, ...] = (0.10, 0.10, 0.10, 0.5, 0.5, 0.5, 0.04, 4.0)
-    max_accel: tuple[float, ...] = (1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.4, 40.0)
+    max_accel: tuple[float, ...] = (1.0, 1.0, 1.0, 5.0, 5.0, 5.0, 0.4, 12.5)
     max_events: int = 200
 
     def __post_init__(self) -> None:
