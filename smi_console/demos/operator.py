@@ -26,7 +26,8 @@ from .goals import Goal, ee_error, gripper_done
 from .view import TaskView
 
 ActionKind = Literal["ee", "gripper", "base"]
-Verdict = Literal["go", "done", "wrong", "stuck", "timeout"]
+Verdict = Literal["go", "done", "wrong", "stuck", "timeout", "lost"]  # lost: the step's
+# precondition failed (a grip slipped), the operator starts the step over (task.Step)
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,10 @@ class OperatorConfig:
         fine_m: moves shorter than this get a lighter touch, in proportion ...
         fine_force: ... down to this force level (a lighter press moves the robot slower:
             eq. 9 scales with F_t).
+        lost_after_s: how long a step's precondition (``Step.holds``) must have failed
+            before the operator takes hold again: its reaction time and telling a slip
+            from the fingers' flex under load (they spread for ~0.5 s as a push starts on
+            *Push cart* and close again on the grip).
     """
 
     profile: str = "alice"
@@ -58,6 +63,7 @@ class OperatorConfig:
     max_motion_s: float = 10.0
     fine_m: float = 0.05
     fine_force: float = 0.4
+    lost_after_s: float = 1.0
 
 
 @dataclass(frozen=True)

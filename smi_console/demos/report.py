@@ -42,6 +42,7 @@ def aggregate(runs: Sequence[Summary]) -> Summary:
         "opposite": sum(int(r["opposite"]) for r in runs),  # type: ignore[arg-type]
         "motions": sum(motions),
         "safety_stops": sum(int(r["safety_stops"]) for r in runs),  # type: ignore[arg-type]
+        "redos": sum(int(r.get("redos", 0)) for r in runs),  # type: ignore[arg-type]
         "spurious_per_min": round(
             60.0
             * sum(int(r.get("spurious", 0)) for r in runs)  # type: ignore[arg-type]
@@ -55,13 +56,13 @@ def format_table(runs: Sequence[Summary], total: Summary) -> str:
     """The per-seed lines and the summary, as printed by ``smi-console demo``."""
     lines = [
         f"{'seed':>4}  {'result':<8} {'time s':>7} {'motions':>7} {'miscl.':>6} {'opp.':>4} "
-        f"{'stops':>5}  why"
+        f"{'stops':>5} {'redos':>5}  why"
     ]
     for r in runs:
         lines.append(
             f"{r['seed']:>4}  {'success' if r['success'] else 'FAILED':<8} {r['time_s']:>7} "
             f"{r['motions']:>7} {r['misclassified']:>6} {r['opposite']:>4} {r['safety_stops']:>5}"
-            f"  {r['failure'] or ''}"
+            f" {r.get('redos', 0):>5}  {r['failure'] or ''}"
         )
     t = total
     med = "—" if t["median_time_s"] is None else f"{t['median_time_s']} s"
@@ -71,6 +72,7 @@ def format_table(runs: Sequence[Summary], total: Summary) -> str:
         f"{100 * float(t['ci95_low']):.0f}–{100 * float(t['ci95_high']):.0f} %), "  # type: ignore[arg-type]
         f"median time {med}; {t['misclassified']} of {t['motions']} motions misclassified "
         f"({t['opposite']} the opposite way), {t['safety_stops']} safety stops, "
+        f"{t['redos']} times taken hold again, "
         f"{t['spurious_per_min']} spurious commands per minute on untouched patches"
     )
     return "\n".join(lines)

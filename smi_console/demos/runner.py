@@ -31,7 +31,7 @@ from smi_console.sources.sim import SimSource, build_teleop_scene
 from .goals import Goal, reached
 from .operator import Action, Attempt, OperatorConfig, SimulatedOperator, Verdict
 from .oracle import OracleClassifier
-from .task import Task
+from .task import Step, Task
 from .view import Observer, TaskView
 
 SAFETY_KINDS = ("watchdog", "malformed", "estop")
@@ -106,6 +106,7 @@ class DemoResult:
     failure: str | None
     trace: Trace
     spurious: int = 0  # command onsets on a patch the operator was not touching
+    redos: int = 0  # times the operator went back to take hold again (Step.holds)
 
     @property
     def misclassified(self) -> int:
@@ -131,6 +132,7 @@ class DemoResult:
             "safety_stops": self.safety_stops,
             "spurious": self.spurious,
             "spurious_per_min": round(60.0 * self.spurious / max(self.time_s, 1e-9), 2),
+            "redos": self.redos,
             "failure": self.failure,
         }
 
@@ -167,6 +169,15 @@ class _Run:
         self.observe_view = Observer(self.scene.model, task.bodies, task.sites, task.joints)
         self.operator = SimulatedOperator(self.mapping, config.operator)
         self.steps = task.steps()
+        self._index = {s.name: i for i, s in enumerate(self.steps)}
+        for i, s in enumerate(self.steps):
+            if s.redo_from is not None and self._index.get(s.redo_from, i) >= i:
+                raise ConfigError(
+                    f"task {task.name}: step {s.name!r} redoes from {s.redo_from!r}, "
+                    "which is not an earlier step"
+                )
+        self.redos = 0
+        self._lost_since: float | None = None  # when the step's precondition last failed
         self.k = 0
         self.goal: Goal | None = None
         self.attempt: Attempt | None = None
@@ -211,12 +222,16 @@ class _Run:
 
     def act(self, snap: Snapshot, view: TaskView) -> None:
         """The operator's move at this tick."""
+        lost = self.k < len(self.steps) and self._lost(self.steps[self.k], view)
         if self.attempt is not None:
-            self._watch(snap, view)
+            self._watch(snap, view, lost)
             return
         if view.t < self.next_decision or self.k >= len(self.steps):
             return
         step = self.steps[self.k]
+        if lost:
+            self._redo(step)
+            return
         if self.goal is None:
             self.goal = step.goal(view)
             self._lock_base(self.goal.base_x is None)
@@ -252,7 +267,7 @@ class _Run:
         self.attempt = Attempt(action, self.goal, view, op)
         self.obeyed = {s: np.zeros(len(CLASS_SLUGS)) for s in action.sides}
 
-    def _watch(self, snap: Snapshot, view: TaskView) -> None:
+    def _watch(self, snap: Snapshot, view: TaskView, lost: bool) -> None:
         attempt = self.attempt
         assert attempt is not None
         a = attempt.action
@@ -263,6 +278,8 @@ class _Run:
         step = self.steps[self.k]
         if step.done is not None and step.done(view):  # the operator sees it happen
             verdict = "done"
+        elif lost:  # ... or sees the grip slip
+            verdict = "lost"
         if verdict == "go":
             return
         self.release()
@@ -284,6 +301,25 @@ class _Run:
             )
         self.attempt = None
         self.next_decision = view.t + self.config.operator.settle_s
+        if verdict == "lost":
+            self._redo(step)
+
+    def _lost(self, step: Step, view: TaskView) -> bool:
+        """Whether the step's precondition has failed for the operator's ``lost_after_s``."""
+        if not step.lost(view):
+            self._lost_since = None
+            return False
+        if self._lost_since is None:
+            self._lost_since = view.t
+        return view.t - self._lost_since >= self.config.operator.lost_after_s
+
+    def _redo(self, step: Step) -> None:
+        """Go back to the step ``step`` redoes from (its precondition failed)."""
+        assert step.redo_from is not None
+        self.k = self._index[step.redo_from]
+        self.goal = None
+        self._lost_since = None
+        self.redos += 1
 
     def release(self) -> None:
         """Let go of the patches (the motion ends)."""
@@ -315,6 +351,7 @@ class _Run:
             failure=failure,
             trace=self.trace,
             spurious=self.spurious,
+            redos=self.redos,
         )
 
 

@@ -8,6 +8,7 @@ from typing import Protocol
 
 import numpy as np
 
+from smi_console.errors import ConfigError
 from smi_console.sim.task_scenes import TaskName
 
 from .goals import Goal
@@ -23,11 +24,26 @@ class Step:
         goal: the goal, computed from the view when the step begins.
         done: the step's end where the goal is only the means (the button is pressed);
             without it the step ends when the goal is reached.
+        holds: what the step needs to stay true while it runs (both grippers on the
+            cart's grips during the push). The operator watches it: when it fails, the
+            operator lets go of the patch and goes back to the step ``redo_from`` (a
+            person who sees a grip slip takes hold again).
+        redo_from: the name of the step to go back to when ``holds`` fails.
     """
 
     name: str
     goal: Callable[[TaskView], Goal]
     done: Callable[[TaskView], bool] | None = None
+    holds: Callable[[TaskView], bool] | None = None
+    redo_from: str | None = None
+
+    def __post_init__(self) -> None:
+        if (self.holds is None) != (self.redo_from is None):
+            raise ConfigError(f"step {self.name!r}: give holds and redo_from together")
+
+    def lost(self, view: TaskView) -> bool:
+        """Whether what the step needs no longer holds."""
+        return self.holds is not None and not self.holds(view)
 
 
 class Task(Protocol):

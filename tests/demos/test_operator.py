@@ -115,9 +115,10 @@ def test_wilson_interval_and_the_summary() -> None:
     assert wilson(0, 0) == (0.0, 1.0)
     runs = [
         {"task": "coffee", "model": "oracle", "seed": i, "success": i != 2, "time_s": 50.0 + i,
-         "motions": 30, "misclassified": i, "opposite": 0, "safety_stops": 0, "failure": None}
+         "motions": 30, "misclassified": i, "opposite": 0, "safety_stops": 0, "failure": None,
+         "redos": i % 2}
         for i in range(4)
     ]  # fmt: skip
     total = aggregate(runs)
     assert total["successes"] == 3 and total["median_time_s"] == 51.0
-    assert total["misclassified"] == 6 and total["motions"] == 120
+    assert total["misclassified"] == 6 and total["motions"] == 120 and total["redos"] == 2

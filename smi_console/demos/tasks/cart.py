@@ -19,6 +19,11 @@ CLEAR_Z_M = 0.97  # carry height over the handle's crossbar (0.87 m) with the 8 
 BED_Z_M = 0.65  # the cart's bed top (scene)
 ITEM_HALF_M = 0.04  # the item's half height
 BEHIND_M = 0.07  # before grasping a grip, the end effector this far in front of it
+# Each finger stands 12.4 mm from the centre on the 25 mm grip (scene_cart.xml). Below
+# GRIP_MIN_M the grip has slid out and the fingers close on nothing; above GRIP_MAX_M a
+# misread opened the gripper. The operator then takes hold again (Step.holds).
+GRIP_MIN_M = 0.006
+GRIP_MAX_M = 0.020
 
 
 class Cart:
@@ -51,11 +56,11 @@ class Cart:
             Step("down onto the cart", lambda v: at("right", self._on_bed(v), tolerance_m=0.008)),
             Step("let go of the item", lambda v: Goal("release", gripper=(("right", "open"),))),
             Step("clear of the item", lambda v: at("right", above(v.ee["right"], 0.12))),
-            Step("open the left gripper", lambda v: Goal("open", gripper=(("left", "open"),))),
+            Step("open both grippers", lambda v: Goal("open", gripper=(("left", "open"), ("right", "open")))),
             Step("in front of the grips", lambda v: Goal("approach", ee=self._grips(v, BEHIND_M), together=True, tolerance_m=0.008)),
             Step("onto the grips", lambda v: Goal("onto", ee=self._grips(v, 0.0), together=True, tolerance_m=0.006)),
             Step("grasp the grips", lambda v: Goal("grasp", gripper=(("left", "close"), ("right", "close")))),
-            Step("push the cart", lambda v: Goal("push", base_x=float(v.base[0] + self._to_line(v) + 0.05)), done=self._past),
+            Step("push the cart", lambda v: Goal("push", base_x=float(v.base[0] + self._to_line(v) + 0.05)), done=self._past, holds=self._on_grips, redo_from="open both grippers"),
         )  # fmt: skip
 
     def _over_bed(self, v: TaskView) -> np.ndarray:
@@ -73,6 +78,11 @@ class Cart:
 
     def _to_line(self, v: TaskView) -> float:
         return float(v.sites["goal_line"][0] - v.sites["cart_front"][0])
+
+    def _on_grips(self, v: TaskView) -> bool:
+        """Both grippers closed on their grips: the fingers stand the grip's width apart,
+        give or take (not shut on nothing, not opened by a misread)."""
+        return bool(np.all((v.gripper > GRIP_MIN_M) & (v.gripper < GRIP_MAX_M)))
 
     def _past(self, v: TaskView) -> bool:
         return self._to_line(v) <= 0.0
