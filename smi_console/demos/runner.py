@@ -305,7 +305,9 @@ class _Run:
             self._redo(step)
 
     def _lost(self, step: Step, view: TaskView) -> bool:
-        """Whether the step's precondition has failed for the operator's ``lost_after_s``."""
+        """Whether the step's precondition has failed for the operator's ``lost_after_s``
+        (the clock runs on across consecutive steps that keep the same one, as *Make
+        coffee*'s last four do)."""
         if not step.lost(view):
             self._lost_since = None
             return False

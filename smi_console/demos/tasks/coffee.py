@@ -14,6 +14,10 @@ from ..task import Step, above
 from ..view import TaskView
 
 LIFT_M = 0.08  # carry height of the cup's centre above where it stood (m)
+# Taking the cup again under the spout (a release dragged it off): lift it only this much
+# (the spout's underside is 6 cm above the cup's rim, scene_coffee.xml) ...
+LIFT_UNDER_M = 0.01
+NEAR_SPOUT_M = 0.06  # ... when its centre is within this of the spout, horizontally
 # The closed fingers' lowest corner relative to the end-effector site (m, world, at the
 # home orientation: the fingers point 23 degrees below forward; robot.xml).
 FINGER_EDGE_M = np.array([0.017, 0.0, -0.0236])
@@ -35,21 +39,29 @@ class Coffee:
 
     def steps(self) -> tuple[Step, ...]:
         self._pressed_with_cup = False
+        redo = {"holds": self.cup_at_spout, "redo_from": "down to the cup"}
         return (
             Step("open the right gripper", lambda v: Goal("open", gripper=(("right", "open"),))),
             Step("above the cup", lambda v: Goal("above", ee=(("right", above(v.sites["cup_grasp"], LIFT_M)),), tolerance_m=0.008)),
             Step("down to the cup", lambda v: Goal("down", ee=(("right", v.sites["cup_grasp"]),), tolerance_m=0.008)),
             Step("grasp the cup", lambda v: Goal("grasp", gripper=(("right", "close"),))),
-            Step("lift the cup", lambda v: Goal("lift", ee=(("right", above(v.ee["right"], LIFT_M)),))),
+            Step("lift the cup", lambda v: Goal("lift", ee=(("right", above(v.ee["right"], self._lift(v))),))),
             Step("over the spout", lambda v: Goal("over", ee=(("right", self._over_spout(v)),), tolerance_m=0.004)),
             Step("down onto the tray", lambda v: Goal("place", ee=(("right", self._at_spout(v)),), tolerance_m=0.005)),
             Step("let go of the cup", lambda v: Goal("release", gripper=(("right", "open"),))),
             # back out from under the spout (up would hit it), the open fingers either side of the cup
-            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", v.ee["right"] - [0.08, 0.0, 0.0]),))),
-            Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),))),
-            Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004)),
-            Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed),
+            # from here on the cup must stay at the spout; when it does not (the release
+            # dragged it off), the operator takes it again where it stands
+            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", v.ee["right"] - [0.08, 0.0, 0.0]),)), **redo),
+            Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),)), **redo),
+            Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004), **redo),
+            Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed, **redo),
         )  # fmt: skip
+
+    def _lift(self, v: TaskView) -> float:
+        """How high to lift the cup: to carry it, or, under the spout, just off the tray."""
+        d = np.linalg.norm(v.bodies["cup"][:2] - v.sites["spout"][:2])
+        return LIFT_UNDER_M if d < NEAR_SPOUT_M else LIFT_M
 
     def _cup_offset(self, v: TaskView) -> np.ndarray:
         """Where the cup's centre is relative to the end effector (held: constant)."""
