@@ -18,7 +18,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
             "A simulated operator performs the task (make coffee, move box, push cart) only "
             "by contact motions on the simulated patches: hand -> physics -> skin -> "
             "classifier -> mapping -> IK, grippers, wheels. Per seed: success, time, motions, "
-            "misclassified commands and safety stops; then the success rate with its 95 %% "
+            "misclassified commands, safety stops and how often the operator took hold "
+            "again (redos); then the success rate with its 95 %% "
             "interval (docs/demos.md)."
         ),
     )

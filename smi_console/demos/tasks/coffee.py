@@ -18,6 +18,7 @@ LIFT_M = 0.08  # carry height of the cup's centre above where it stood (m)
 # (the spout's underside is 6 cm above the cup's rim, scene_coffee.xml) ...
 LIFT_UNDER_M = 0.01
 NEAR_SPOUT_M = 0.06  # ... when its centre is within this of the spout, horizontally
+RETAKE_FROM = "down to the cup"  # the step the operator takes the cup again from
 # The closed fingers' lowest corner relative to the end-effector site (m, world, at the
 # home orientation: the fingers point 23 degrees below forward; robot.xml).
 FINGER_EDGE_M = np.array([0.017, 0.0, -0.0236])
@@ -39,29 +40,31 @@ class Coffee:
 
     def steps(self) -> tuple[Step, ...]:
         self._pressed_with_cup = False
-        redo = {"holds": self.cup_at_spout, "redo_from": "down to the cup"}
         return (
             Step("open the right gripper", lambda v: Goal("open", gripper=(("right", "open"),))),
             Step("above the cup", lambda v: Goal("above", ee=(("right", above(v.sites["cup_grasp"], LIFT_M)),), tolerance_m=0.008)),
-            Step("down to the cup", lambda v: Goal("down", ee=(("right", v.sites["cup_grasp"]),), tolerance_m=0.008)),
+            Step(RETAKE_FROM, lambda v: Goal("down", ee=(("right", v.sites["cup_grasp"]),), tolerance_m=0.008)),
             Step("grasp the cup", lambda v: Goal("grasp", gripper=(("right", "close"),))),
             Step("lift the cup", lambda v: Goal("lift", ee=(("right", above(v.ee["right"], self._lift(v))),))),
             Step("over the spout", lambda v: Goal("over", ee=(("right", self._over_spout(v)),), tolerance_m=0.004)),
             Step("down onto the tray", lambda v: Goal("place", ee=(("right", self._at_spout(v)),), tolerance_m=0.005)),
             Step("let go of the cup", lambda v: Goal("release", gripper=(("right", "open"),))),
-            # back out from under the spout (up would hit it), the open fingers either side of the cup
-            # from here on the cup must stay at the spout; when it does not (the release
-            # dragged it off), the operator takes it again where it stands
-            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", v.ee["right"] - [0.08, 0.0, 0.0]),)), **redo),
-            Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),)), **redo),
-            Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004), **redo),
-            Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed, **redo),
+            # From here on the cup must stay at the spout; when it does not (the release
+            # dragged it off), the operator takes it again where it stands (RETAKE_FROM).
+            # Back out from under the spout (up would hit it), the open fingers either side of the cup:
+            Step("clear of the cup", lambda v: Goal("clear", ee=(("right", v.ee["right"] - [0.08, 0.0, 0.0]),)), holds=self.cup_at_spout, redo_from=RETAKE_FROM),
+            Step("close the left gripper", lambda v: Goal("paddle", gripper=(("left", "close"),)), holds=self.cup_at_spout, redo_from=RETAKE_FROM),
+            Step("above the button", lambda v: Goal("above button", ee=(("left", self._before_button(v, 0.03)),), tolerance_m=0.004), holds=self.cup_at_spout, redo_from=RETAKE_FROM),
+            Step("press the button", lambda v: Goal("press", ee=(("left", self._before_button(v, -0.008)),), tolerance_m=0.007), done=self._pressed, holds=self.cup_at_spout, redo_from=RETAKE_FROM),
         )  # fmt: skip
+
+    def _off_spout(self, v: TaskView) -> float:
+        """The cup's centre from the spout's axis, horizontally (m)."""
+        return float(np.linalg.norm(v.bodies["cup"][:2] - v.sites["spout"][:2]))
 
     def _lift(self, v: TaskView) -> float:
         """How high to lift the cup: to carry it, or, under the spout, just off the tray."""
-        d = np.linalg.norm(v.bodies["cup"][:2] - v.sites["spout"][:2])
-        return LIFT_UNDER_M if d < NEAR_SPOUT_M else LIFT_M
+        return LIFT_UNDER_M if self._off_spout(v) < NEAR_SPOUT_M else LIFT_M
 
     def _cup_offset(self, v: TaskView) -> np.ndarray:
         """Where the cup's centre is relative to the end effector (held: constant)."""
@@ -83,9 +86,8 @@ class Coffee:
         return v.joints["button_joint"] >= PRESS_TRAVEL_M
 
     def cup_at_spout(self, v: TaskView) -> bool:
-        d = v.bodies["cup"][:2] - v.sites["spout"][:2]
         return bool(
-            np.linalg.norm(d) <= SPOUT_TOL_M and v.bodies["cup"][2] < v.sites["spout"][2] + 0.01
+            self._off_spout(v) <= SPOUT_TOL_M and v.bodies["cup"][2] < v.sites["spout"][2] + 0.01
         )
 
     def success(self, v: TaskView) -> bool:
