@@ -59,6 +59,8 @@ class TaskStatus:
         elapsed_s: simulated time since the demo started (s).
         motions: contact motions the operator has performed.
         misread: of those, the ones the robot obeyed as another class.
+        redos: times the operator went back to take hold again (a step's precondition
+            failed for the operator's ``lost_after_s``).
         seed: the seed of the object placement.
         message: why it failed, or what to do next.
     """
@@ -72,6 +74,7 @@ class TaskStatus:
     elapsed_s: float = 0.0
     motions: int = 0
     misread: int = 0
+    redos: int = 0
     seed: int = 0
     message: str = ""
 

@@ -144,6 +144,7 @@ class LiveDemo:
                 elapsed_s=0.0,
                 motions=0,
                 misread=0,
+                redos=0,
                 message=f"placing the objects (seed {seed}) and settling",
             )
         elif kind == "resume" and state == "taken-over" and self._run is not None:
@@ -207,5 +208,6 @@ class LiveDemo:
                 else 0.0,
                 motions=len(run.motions),
                 misread=sum(m.misclassified for m in run.motions),
+                redos=run.redos,
             )
         self.status = replace(self.status, **fields)

@@ -76,6 +76,58 @@ def test_run_take_over_resume_and_success(box: TeleopLoopAdapter) -> None:
     assert _tick(box, 100) == "success" and box.demo.status.motions == n
 
 
+class _LosesHold:
+    """On the box scene: step 2 lowers the left hand and needs a precondition that fails
+    from 0.5 s after the step starts, for 1.5 s (longer than the operator's 1 s)."""
+
+    name = title = "loses hold"
+    scene = "box"
+    time_limit_s = 5.0
+    bodies = ("box",)
+    sites = ()
+    joints = ()
+
+    def __init__(self) -> None:
+        self.t0: float | None = None
+
+    def steps(self) -> tuple:
+        from smi_console.demos.goals import Goal
+        from smi_console.demos.task import Step
+
+        def down(v):  # noqa: ANN001, ANN202
+            self.t0 = v.t if self.t0 is None else self.t0
+            return Goal("move", ee=(("left", v.ee["left"] + np.array([0.0, 0.0, -0.12])),))
+
+        return (
+            Step("ready", lambda v: Goal("nothing")),
+            Step("down", down, holds=self._holds, redo_from="ready"),
+        )
+
+    def _holds(self, v) -> bool:  # noqa: ANN001
+        return self.t0 is None or not self.t0 + 0.5 <= v.t < self.t0 + 2.0
+
+    def success(self, view) -> bool:  # noqa: ANN001
+        return False
+
+    def failure(self, view) -> str | None:  # noqa: ANN001
+        return None
+
+
+def test_the_live_status_counts_the_operator_taking_hold_again(
+    box: TeleopLoopAdapter, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from smi_console.demos import live as live_demo
+
+    monkeypatch.setattr(live_demo, "get_task", lambda name: _LosesHold())
+    box.submit(live.RunDemo(seed=0))
+    assert _tick(box, 2) == "starting" and box.demo.status.redos == 0
+    state = _tick(box, 1500, ("failed", "success"))  # the task's 5 s limit ends it
+    st = box.demo.status
+    assert state == "failed" and "within 5 s" in st.message
+    assert st.redos == 1 and st.step == "down"
+    assert box.snapshot().task.redos == 1  # the tick the browser gets carries it
+
+
 def test_stop_and_a_run_without_a_classifier(box: TeleopLoopAdapter) -> None:
     box.submit(live.RunDemo(seed=1))
     assert _tick(box, 100, ("running",)) == "running"

@@ -96,6 +96,11 @@ class Task(BaseModel):
     elapsed_s: float = Field(ge=0, description="simulated time since the demo started (s)")
     motions: int = Field(ge=0, description="contact motions the operator performed")
     misread: int = Field(ge=0, description="of those, the ones the robot obeyed as another class")
+    redos: int = Field(
+        ge=0,
+        description="times the operator went back to take hold again (a step's precondition, "
+        "such as both grippers on the cart's grips, failed for 1 s)",
+    )
     seed: int = Field(description="the object placement's seed")
     message: str = Field(description="why it failed, or what to do next")
 

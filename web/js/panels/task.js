@@ -73,7 +73,8 @@ function render(m) {
   fill($("task-steps"), steps(t));
   const n = Math.min(t.step_index + 1, t.steps);
   $("task-info").textContent = t.state === "loaded" && !t.motions ? "" :
-    `step ${n}/${t.steps} · ${t.elapsed_s.toFixed(1)} s · ${t.motions} motions · ${t.misread} misread · seed ${t.seed}`;
+    `step ${n}/${t.steps} · ${t.elapsed_s.toFixed(1)} s · ${t.motions} motions · ${t.misread} misread` +
+    (t.redos ? ` · ${t.redos} ${t.redos === 1 ? "redo" : "redos"}` : "") + ` · seed ${t.seed}`;
   $("btn-demo").disabled = t.state === "starting";
   $("btn-demo").textContent = t.state === "running" || t.state === "taken-over" ? "Restart demo" : "Run demo";
   $("btn-demo-resume").disabled = t.state !== "taken-over";
