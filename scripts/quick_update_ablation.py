@@ -7,7 +7,13 @@ held-out store and on the base model's original validation trajectories.
 
     .venv/bin/python scripts/quick_update_ablation.py --model smi_console/default_model \
         --store runs/loop/farid/data --original runs/data --test runs/test-farid \
-        10:2e-4:200 20:5e-4:100
+        10:2e-4:200 20:5e-4:100 10:2e-4:e250 10:2e-4:400:0 10:2e-4:400:0.02:encoder+lstm
+
+A setting is ``epochs:lr:replay[:gamma[:frozen]]``: ``replay`` -1 trains on every
+training trajectory, ``eN`` draws N known ones afresh each epoch
+(``TrainRequest.replay_each_epoch``); ``gamma`` the predictor term's weight (default
+0.02); ``frozen`` the parts kept at the base's weights, joined by ``+``
+(``TrainConfig.freeze``: encoder, lstm).
 
 One JSON line per setting on stdout; the wall time is the training's, on ``--threads``.
 """
@@ -44,8 +50,15 @@ def main() -> int:
     }
     print(json.dumps({"setting": "base", **{k: asdict(v) for k, v in base.items()}}), flush=True)
     for setting in args.settings:
-        epochs, lr, replay = setting.split(":")
+        parts = setting.split(":")
+        epochs, lr, replay = parts[:3]
+        each = replay.startswith("e")
+        replay = replay.lstrip("e")
+        gamma = float(parts[3]) if len(parts) > 3 else 0.02
+        freeze = tuple(parts[4].split("+")) if len(parts) > 4 and parts[4] else ()
         cfg = TrainConfig(
+            freeze=freeze,
+            gamma=gamma,
             epochs=int(epochs),
             lr=float(lr),
             batch_size=32,
@@ -62,6 +75,7 @@ def main() -> int:
                 out=out,
                 init=args.model,
                 replay=None if int(replay) < 0 else int(replay),
+                replay_each_epoch=each,
             )
             t0 = time.perf_counter()
             outcome = train_model(request)

@@ -63,6 +63,9 @@ class TrainRequest:
             train on the training trajectories ``init`` did not know plus this many it
             knew, drawn per class; ``None``: on every training trajectory. A base model
             without a record of what it knew (``trained.json``) trains on every one.
+        replay_each_epoch: with ``replay``, every epoch trains on the new trajectories
+            and a fresh draw of ``replay`` known ones (all known ones are loaded), instead
+            of one draw for the whole update.
     """
 
     data: Path
@@ -76,6 +79,7 @@ class TrainRequest:
     val_operator: str | None = None
     train_sides: tuple[Side, ...] | None = None
     replay: int | None = None
+    replay_each_epoch: bool = False
 
 
 @dataclass(frozen=True)
@@ -152,6 +156,7 @@ def train_model(
             raise UnknownNameError(
                 "operator in the dataset", request.val_operator, sorted(set(operators.tolist()))
             )
+    plan = plans[-1] if plans else None
     result = fit(
         data.x,
         data.y,
@@ -166,6 +171,7 @@ def train_model(
         data_hash=data.data_hash,
         callback=callback,
         cancel=cancel,
+        epoch_rows=None if plan is None else _epoch_rows(plan, data, val_idx, cfg.seed),
     )
     val = result.val_idx
     metrics = comparison = None
@@ -175,7 +181,6 @@ def train_model(
         if request.init is not None:  # the base model on the same trajectories, beside it
             comparison = _compare(request, base, data, val, new=(seqs, pred, metrics))
     val_ids = tuple(int(data.ids[i]) for i in val)
-    plan = plans[-1] if plans else None
     if request.out is not None and not result.cancelled:
         _write_trained(request.out, base, data, val)
         extra: dict[str, object] = {"validation_ids": list(val_ids)}
@@ -201,10 +206,34 @@ def _replay_selector(
     replay, seed = int(request.replay), request.config.seed
 
     def select(records: list[TrajectoryRecord]) -> tuple[int, ...]:
-        plans.append(plan_replay(records, known, replay, seed=seed))
+        plans.append(
+            plan_replay(records, known, replay, seed=seed, each_epoch=request.replay_each_epoch)
+        )
         return plans[-1].ids
 
     return select
+
+
+def _epoch_rows(
+    plan: ReplayPlan, data: SplitArrays, val_idx: np.ndarray, seed: int
+) -> Callable[[int], np.ndarray] | None:
+    """For a replay drawn each epoch: the rows of ``data`` each epoch trains on (every new
+    training row and a fresh stratified draw of the known ones); else ``None``."""
+    if plan.each_epoch is None:
+        return None
+    from smi_console.classifier.replay import epoch_draw
+
+    train_rows = np.setdiff1d(np.arange(len(data.y)), val_idx)
+    pool = set(plan.replayed)
+    known = np.array([r for r in train_rows if int(data.ids[r]) in pool], dtype=np.int64)
+    new = np.setdiff1d(train_rows, known)
+    labels = [str(data.y[r]) for r in known]
+    n = plan.each_epoch
+
+    def rows(epoch: int) -> np.ndarray:
+        return np.union1d(new, known[epoch_draw(labels, n, seed=seed, epoch=epoch)])
+
+    return rows
 
 
 def _write_trained(out: Path, base: Trained | None, data: SplitArrays, val: np.ndarray) -> None:

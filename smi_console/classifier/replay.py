@@ -26,17 +26,30 @@ class ReplayPlan:
 
     Attributes:
         new: store ids of the training trajectories the base model did not know.
-        replayed: store ids of the known ones drawn for replay.
+        replayed: store ids of the known ones drawn for replay (with ``each_epoch``:
+            every known one, the pool each epoch draws from).
         known: how many known training trajectories there were to draw from.
+        each_epoch: ``None``: one draw for the whole update; else each epoch trains on
+            the new ones and a fresh draw of this many known ones (:func:`epoch_draw`).
     """
 
     new: tuple[int, ...]
     replayed: tuple[int, ...]
     known: int
+    each_epoch: int | None = None
 
     def counts(self) -> dict[str, int]:
-        """How many were new, replayed and known (a model's ``metrics.replay``)."""
-        return {"new": len(self.new), "replayed": len(self.replayed), "known": self.known}
+        """How many were new, replayed and known (a model's ``metrics.replay``); with a
+        draw each epoch, ``replayed`` is the draw's size and ``pool`` what it draws from."""
+        if self.each_epoch is None:
+            return {"new": len(self.new), "replayed": len(self.replayed), "known": self.known}
+        return {
+            "new": len(self.new),
+            "replayed": min(self.each_epoch, len(self.replayed)),
+            "known": self.known,
+            "pool": len(self.replayed),
+            "each_epoch": 1,
+        }
 
     @property
     def ids(self) -> tuple[int, ...]:
@@ -45,9 +58,15 @@ class ReplayPlan:
 
 
 def plan_replay(
-    train: Sequence[TrajectoryRecord], known: frozenset[str], replay: int, *, seed: int = 0
+    train: Sequence[TrajectoryRecord],
+    known: frozenset[str],
+    replay: int,
+    *,
+    seed: int = 0,
+    each_epoch: bool = False,
 ) -> ReplayPlan:
-    """Split ``train`` into new and known trajectories and draw ``replay`` known ones.
+    """Split ``train`` into new and known trajectories and draw ``replay`` known ones
+    (``each_epoch``: keep every known one as the pool of a fresh draw each epoch).
 
     The draw is stratified by label (each class gives its share of ``replay``, rounded,
     at least one where it has any) and seeded, so the same store, model and seed give the
@@ -56,17 +75,34 @@ def plan_replay(
     if replay < 0:
         raise ValueError(f"replay must be >= 0, got {replay}")
     new = [r.id for r in train if signal_key(r.signal_sha256) not in known]
-    old = [r for r in train if signal_key(r.signal_sha256) in known]
+    old = sorted((r for r in train if signal_key(r.signal_sha256) in known), key=lambda r: r.id)
     if not old or replay == 0:
         return ReplayPlan(tuple(new), (), len(old))
-    share = min(1.0, replay / len(old))
-    by_label: dict[str, list[int]] = {}
-    for r in old:
-        by_label.setdefault(r.label, []).append(r.id)
+    if each_epoch:
+        return ReplayPlan(tuple(new), tuple(sorted(r.id for r in old)), len(old), replay)
+    ids = np.asarray([r.id for r in old], dtype=np.int64)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 18]))
+    picked = ids[stratified_draw([r.label for r in old], replay, rng)]
+    return ReplayPlan(tuple(new), tuple(sorted(picked.tolist())), len(old))
+
+
+def stratified_draw(labels: Sequence[str], n: int, rng: np.random.Generator) -> np.ndarray:
+    """Positions of about ``n`` of ``labels``' items, drawn without replacement, each
+    label giving its share (rounded, at least one), labels in sorted order; ascending."""
+    share = min(1.0, n / len(labels))
+    by_label: dict[str, list[int]] = {}
+    for i, label in enumerate(labels):
+        by_label.setdefault(label, []).append(i)
     picked: list[int] = []
     for label in sorted(by_label):
-        ids = np.sort(np.asarray(by_label[label], dtype=np.int64))
-        n = min(len(ids), max(1, round(share * len(ids))))
-        picked.extend(rng.choice(ids, size=n, replace=False).tolist())
-    return ReplayPlan(tuple(new), tuple(sorted(picked)), len(old))
+        pos = np.asarray(by_label[label], dtype=np.int64)
+        k = min(len(pos), max(1, round(share * len(pos))))
+        picked.extend(rng.choice(pos, size=k, replace=False).tolist())
+    return np.sort(np.asarray(picked, dtype=np.int64))
+
+
+def epoch_draw(labels: Sequence[str], n: int, *, seed: int, epoch: int) -> np.ndarray:
+    """Positions in the pool (its items' ``labels``) that epoch ``epoch`` replays: a
+    stratified draw of ``n``, seeded by the update's seed and the epoch."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 18, epoch]))
+    return stratified_draw(labels, n, rng)

@@ -30,6 +30,7 @@ PrecisionOption = Literal["auto", "fp32", "bf16"]
 DeviceOption = Literal["auto", "cpu", "cuda"]
 OptimizerName = Literal["adaterm", "adam"]
 AugmentOption = Literal["none", "device"]
+FrozenPart = Literal["encoder", "lstm"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,8 @@ class TrainConfig:
     #   device's gains and biases, within the firmware's spreads (classifier/augment.py)
     prediction: Reduction = "sum"  # ln p_p over the D columns: summed (a joint diagonal
     #   Gaussian) or averaged (gamma then weighs one column's NLL per step)
+    freeze: tuple[FrozenPart, ...] = ()  # parts kept at their initial (a warm start's)
+    #   weights: no gradient, no update (docs/results/iterative-loop.md measures it)
 
     def __post_init__(self) -> None:
         for name in ("epochs", "batch_size", "chunk", "validate_every"):
@@ -76,6 +79,12 @@ class TrainConfig:
                 raise ConfigError(
                     f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
                 )
+        bad = [f for f in self.freeze if f not in get_args(FrozenPart)]
+        if bad:
+            raise ConfigError(
+                f"freeze takes parts of {', '.join(get_args(FrozenPart))}, got {bad[0]!r}"
+            )
+        object.__setattr__(self, "freeze", tuple(dict.fromkeys(self.freeze)))
         if self.gamma < 0 or self.lr <= 0:
             raise ConfigError(f"need gamma >= 0 and lr > 0, got {self.gamma}, {self.lr}")
 
@@ -149,10 +158,15 @@ def resolve_precision(option: PrecisionOption, device: torch.device) -> Precisio
 
 
 def make_optimizer(model: ContactLSTM, config: TrainConfig) -> torch.optim.Optimizer:
-    """AdaTerm with the paper's settings (or Adam for baselines)."""
+    """AdaTerm with the paper's settings (or Adam for baselines) over the parameters that
+    are not frozen (``config.freeze``: those get ``requires_grad=False``, so the backward
+    pass skips their gradients)."""
+    for part in config.freeze:
+        getattr(model, part).requires_grad_(False)
+    params = [p for p in model.parameters() if p.requires_grad]
     if config.optimizer == "adam":
-        return torch.optim.Adam(model.parameters(), lr=config.lr)
-    return AdaTerm(model.parameters(), lr=config.lr)
+        return torch.optim.Adam(params, lr=config.lr)
+    return AdaTerm(params, lr=config.lr)
 
 
 def _cancelled(cancel: Cancel | None) -> bool:
@@ -232,16 +246,19 @@ def run_epoch(
     precision: Precision,
     cancel: Cancel | None = None,
     jitter: DeviceJitter | None = None,
+    rows: np.ndarray | None = None,
 ) -> EpochReport | None:
-    """One pass over ``train`` in a seeded shuffled order; ``None`` if cancelled.
+    """One pass over ``train`` (or its ``rows``) in a seeded shuffled order; ``None`` if
+    cancelled.
 
     With ``jitter`` each batch's frames are read through other devices' gains and biases
     (drawn from the epoch's seeded generator after the order).
     """
     model.train()
     rng = np.random.default_rng([config.seed, epoch])
-    order = rng.permutation(train.n)
-    batches = [order[i : i + config.batch_size] for i in range(0, train.n, config.batch_size)]
+    order = rng.permutation(train.n if rows is None else np.asarray(rows, dtype=np.int64))
+    n_seen = len(order)
+    batches = [order[i : i + config.batch_size] for i in range(0, n_seen, config.batch_size)]
     totals = {"loss": 0.0, "classification": 0.0, "prediction": 0.0, "correct": 0, "steps": 0}
     t0 = time.perf_counter()
     bar = tqdm(
@@ -288,9 +305,9 @@ def run_epoch(
     return EpochReport(
         epoch=epoch,
         epochs=config.epochs,
-        loss=totals["loss"] / train.n,
-        classification=totals["classification"] / train.n,
-        prediction=totals["prediction"] / train.n,
+        loss=totals["loss"] / n_seen,
+        classification=totals["classification"] / n_seen,
+        prediction=totals["prediction"] / n_seen,
         train_acc=totals["correct"] / max(totals["steps"], 1),
         val_acc=val_acc,
         seconds=seconds,

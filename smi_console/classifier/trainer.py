@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,7 +37,7 @@ from smi_console.classifier.train import (
     resolve_precision,
     run_epoch,
 )
-from smi_console.errors import ConfigError, ModelError, ShapeError
+from smi_console.errors import ConfigError, ModelError, ShapeError, TrainingError
 from smi_console.skin.frame import FRAME_WIDTH, MODALITIES, modality_columns
 
 
@@ -187,6 +187,7 @@ def fit(
     callback: Callback | None = None,
     cancel: Cancel | None = None,
     data_hash: str | None = None,
+    epoch_rows: Callable[[int], np.ndarray] | None = None,
 ) -> TrainResult:
     """Train the contact-motion classifier.
 
@@ -207,6 +208,9 @@ def fit(
         callback: called with an :class:`EpochReport` after every epoch.
         cancel: a ``threading.Event`` or callable; checked before every batch.
         data_hash: recorded in the checkpoint; a resumed run must match it.
+        epoch_rows: given the epoch (1-based), the rows of ``x`` it trains on, a subset of
+            the training rows (a quick update's replay drawn afresh each epoch); default
+            every training row.
 
     Raises:
         TrainingError: empty data or labels out of range.
@@ -252,6 +256,7 @@ def fit(
 
     for epoch in range(run.epoch + 1, config.epochs + 1):
         validate = epoch % config.validate_every == 0 or epoch == config.epochs
+        rows = None if epoch_rows is None else _positions(plan.train_idx, epoch_rows(epoch))
         report = run_epoch(
             model,
             optimizer,
@@ -263,6 +268,7 @@ def fit(
             precision=precision,
             cancel=cancel,
             jitter=jitter,
+            rows=rows,
         )
         if report is None:
             run.cancelled = True
@@ -286,6 +292,20 @@ def fit(
         device=str(device),
         seconds=time.perf_counter() - t_start,
     )
+
+
+def _positions(train_idx: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Positions in the training part of the data rows ``rows``; :class:`TrainingError` if
+    one is not a training row."""
+    rows = np.asarray(rows, dtype=np.int64)
+    pos = np.searchsorted(train_idx, rows)
+    ok = (pos < train_idx.size) & (train_idx[np.minimum(pos, train_idx.size - 1)] == rows)
+    if rows.size == 0 or not ok.all():
+        raise TrainingError(
+            "an epoch's rows must be a non-empty subset of the training rows, got "
+            f"{rows[~ok][:5].tolist() if rows.size else 'none'}"
+        )
+    return pos
 
 
 def _check_compatible(

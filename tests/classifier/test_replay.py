@@ -159,3 +159,50 @@ def test_a_new_trajectorys_role_follows_its_content_and_the_seed() -> None:
     assert 0.18 < sum(roles) / len(roles) < 0.22
     assert roles == [content_role(k, seed=0, val_fraction=0.2) for k in keys]  # stable
     assert roles != [content_role(k, seed=1, val_fraction=0.2) for k in keys]
+
+
+def test_a_replay_drawn_each_epoch_keeps_the_new_and_draws_the_known_afresh(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from smi_console.classifier import trainer
+    from smi_console.classifier.replay import epoch_draw
+
+    labels = ["push"] * 20 + ["pull"] * 10
+    a, b = epoch_draw(labels, 9, seed=0, epoch=1), epoch_draw(labels, 9, seed=0, epoch=2)
+    assert len(a) == 9 and [labels[i] for i in a].count("push") == 6  # stratified
+    assert np.array_equal(a, epoch_draw(labels, 9, seed=0, epoch=1)) and not np.array_equal(a, b)
+
+    with _store(tmp_path / "data", 4, seed=0) as store:
+        first_ids = {r.id for r in store.records()}
+    cfg = TrainConfig(epochs=1, batch_size=16, progress=False, threads=1)
+    train_model(TrainRequest(data=tmp_path / "data", config=cfg, out=tmp_path / "base", model=TINY))
+    with Store.open(tmp_path / "data") as store:
+        store.append_many(learnable_trajectories(CLASS_SLUGS[:3], 3, seed=1))
+    seen: list[np.ndarray] = []
+    real = trainer.run_epoch
+
+    def spy(*args, rows=None, **kw):  # noqa: ANN002, ANN003, ANN202
+        seen.append(rows)
+        return real(*args, rows=rows, **kw)
+
+    monkeypatch.setattr(trainer, "run_epoch", spy)
+    request = TrainRequest(
+        data=tmp_path / "data",
+        config=TrainConfig(epochs=3, batch_size=16, progress=False, threads=1),
+        init=tmp_path / "base",
+        replay=8,
+        replay_each_epoch=True,
+    )
+    update = train_model(request)
+    plan = update.replay
+    assert plan is not None and plan.each_epoch == 8
+    assert set(plan.replayed) == set(first_ids) - set(update.val_ids)  # the whole pool
+    assert plan.counts()["replayed"] == 8 and plan.counts()["pool"] == len(plan.replayed)
+    ids = np.asarray(plan.ids)  # the training rows, in the order they were loaded
+    train_ids = [set(ids[pos].tolist()) for pos in seen]
+    assert len(seen) == 3
+    for epoch in train_ids:
+        assert set(plan.new) <= epoch and 8 <= len(epoch - set(plan.new)) <= 8 + 17
+    assert train_ids[0] != train_ids[1]
+    with pytest.raises(Exception, match="subset of the training rows"):
+        trainer._positions(np.array([0, 2, 4]), np.array([2, 3]))

@@ -8,7 +8,7 @@ from smi_console.classifier.model import ContactLSTM, ModelConfig
 from smi_console.classifier.synthetic import synthetic_dataset
 from smi_console.classifier.train import TrainConfig, train_batch
 from smi_console.classifier.trainer import fit
-from smi_console.errors import InvalidFrameError, ModelError, ShapeError, TrainingError
+from smi_console.errors import ConfigError, InvalidFrameError, ModelError, ShapeError, TrainingError
 
 from .conftest import CLASSES4, SMALL, quick_config
 
@@ -126,6 +126,25 @@ def test_warm_start_keeps_the_weights_and_rejects_other_classes(trained, tiny):
             model_config=SMALL,
             init=model_dir,
         )
+
+
+def test_frozen_parts_keep_the_warm_start_s_weights_and_the_rest_trains(trained, tiny):
+    model_dir, result = trained
+    r = fit(
+        tiny.x,
+        tiny.y,
+        classes=CLASSES4,
+        config=quick_config(epochs=2, freeze=("encoder", "encoder")),
+        model_config=SMALL,
+        init=model_dir,
+    )
+    base, new = dict(result.model.named_parameters()), dict(r.model.named_parameters())
+    moved = {k for k in base if not torch.equal(base[k], new[k])}
+    assert moved and all(not k.startswith("encoder.") for k in moved)
+    assert {k.split(".")[0] for k in moved} >= {"lstm", "classifier"}
+    assert quick_config(freeze=("lstm", "lstm")).freeze == ("lstm",)  # deduplicated
+    with pytest.raises(ConfigError, match="freeze takes parts of encoder, lstm, got 'head'"):
+        quick_config(freeze=("head",))
 
 
 def test_callback_sees_every_epoch_and_the_cancel_flag_stops_training(tiny):
