@@ -38,7 +38,7 @@ class ReplayPlan:
     known: int
     each_epoch: int | None = None
 
-    def counts(self) -> dict[str, int]:
+    def counts(self) -> dict[str, int | bool]:
         """How many were new, replayed and known (a model's ``metrics.replay``); with a
         draw each epoch, ``replayed`` is the draw's size and ``pool`` what it draws from."""
         if self.each_epoch is None:
@@ -48,7 +48,7 @@ class ReplayPlan:
             "replayed": min(self.each_epoch, len(self.replayed)),
             "known": self.known,
             "pool": len(self.replayed),
-            "each_epoch": 1,
+            "each_epoch": True,
         }
 
     @property

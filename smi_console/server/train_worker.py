@@ -32,6 +32,7 @@ def train(
         options: ``epochs``, ``seed``, ``val_fraction``, ``base_model`` (warm start
             folder or ``None``), ``hidden`` (LSTM size of a fresh model), ``batch_size``, ``lr``,
             ``replay`` (with a base model: a quick update, ``TrainRequest.replay``),
+            ``replay_each_epoch`` (``TrainRequest.replay_each_epoch``),
             ``validate_every`` (``TrainConfig.validate_every``).
         report: receives ``epoch``, ``epochs``, ``loss``, ``train_acc``, ``val_acc``.
         cancelled: true once the user cancelled.
@@ -82,6 +83,7 @@ def train(
         model=model_cfg,
         init=Path(base) if base else None,
         replay=None if options.get("replay") is None else int(options["replay"]),
+        replay_each_epoch=bool(options.get("replay_each_epoch", False)),
     )
     outcome = train_model(request, callback=on_epoch, cancel=cancelled)
     if outcome.result.cancelled:

@@ -190,7 +190,7 @@ def test_a_retrain_without_cpu_says_it_is_waiting(tmp_path: Path, target, starve
 
 def test_a_fine_tune_is_a_quick_update_compared_on_the_same_trajectories(training) -> None:
     """The console's default retrain of an active model: 10 epochs at 2e-4 on what it did
-    not know plus a replay; the comparison's baseline is the active model measured on the
+    not know plus a replay drawn each epoch; the comparison's baseline is the active model measured on the
     new model's validation trajectories, not its own stored numbers."""
     from tests.server.conftest import learnable_trajectories
 
@@ -203,12 +203,14 @@ def test_a_fine_tune_is_a_quick_update_compared_on_the_same_trajectories(trainin
     state.dataset.call(lambda s: s.append_many(learnable_trajectories(CLASSES, 3, seed=5)))
     started = client.post("/api/train", json={"fine_tune": True}).json()
     assert started["options"]["epochs"] == 10 and started["options"]["lr"] == 2e-4
-    assert started["options"]["replay"] == 400
+    assert started["options"]["replay"] == 250 and started["options"]["replay_each_epoch"]
     assert started["current"]["metrics"]["acc"] == first["metrics"]["acc"]  # stored, so far
     done = _wait(client, {"done", "failed", "cancelled"})
     assert done["state"] == "done", done.get("error")
     replay = done["metrics"]["replay"]
-    assert replay["new"] > 0 and replay["replayed"] == replay["known"] > 0  # 400 > known
+    # 250 > known: each epoch replays every known training trajectory
+    assert replay["new"] > 0 and replay["replayed"] == replay["known"] == replay["pool"] > 0
+    assert replay["each_epoch"] is True
     cur = done["current"]
     assert cur["same_split"] is True and cur["metrics"]["n_val"] == done["metrics"]["n_val"]
     assert 0.0 <= cur["metrics"]["acc"] <= 1.0 and len(cur["metrics"]["per_class"]) == 17

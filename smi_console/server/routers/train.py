@@ -13,11 +13,13 @@ from smi_console.server.routers.errors import ERROR_RESPONSES
 from smi_console.server.schemas.train import JobStatus
 from smi_console.server.state import ConsoleState
 
-# A quick update (docs/results/iterative-loop.md, chosen by measurement there): replay
-# 400 known trajectories beside the new ones, 10 epochs at a learning rate of 2e-4,
-# validated once, after the last epoch (the comparison reads only the final model; a
-# validation pass after every epoch cost 18 of a quick update's 144 s on 2 cores).
-QUICK_REPLAY = 400
+# A quick update (docs/results/iterative-loop.md, chosen by measurement there): each
+# epoch replays a fresh draw of 250 known trajectories beside the new ones (a fixed draw
+# of 400 learnt and kept no better in 2 seeds and took 1.4-1.5x as long), 10 epochs at a
+# learning rate of 2e-4, validated once, after the last epoch (the comparison reads only
+# the final model; a validation pass after every epoch cost 18 of a quick update's 144 s).
+QUICK_REPLAY = 250
+QUICK_REPLAY_EACH_EPOCH = True
 QUICK_EPOCHS = 10
 QUICK_LR = 2e-4
 FULL_EPOCHS = 20  # a retrain that is not a quick update (a fresh model, a full fine-tune)
@@ -57,6 +59,11 @@ class TrainRequest(Body):
         description="when fine-tuning, a quick update: train on the trajectories new since the "
         "active model plus this many it knew (replayed against forgetting); null: on every "
         "trajectory (a full fine-tune)",
+    )
+    replay_each_epoch: bool = Field(
+        QUICK_REPLAY_EACH_EPOCH,
+        description="a quick update draws its replay afresh each epoch from every known "
+        "trajectory (false: one draw for the whole update)",
     )
 
 

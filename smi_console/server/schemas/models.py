@@ -11,8 +11,12 @@ class ReplayCounts(BaseModel):
     """What a quick update trained on (``classifier.replay.ReplayPlan``)."""
 
     new: int = Field(description="training trajectories the base model did not know")
-    replayed: int = Field(description="known ones drawn for replay")
+    replayed: int = Field(description="known ones drawn for replay (each epoch's draw)")
     known: int = Field(description="known training trajectories there were to draw from")
+    pool: int | MISSING = sometimes(
+        "with a replay drawn each epoch: the known trajectories each epoch draws from"
+    )
+    each_epoch: bool | MISSING = sometimes("the replay was drawn afresh each epoch")
 
 
 class ModelMetrics(BaseModel):
