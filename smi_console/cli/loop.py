@@ -37,6 +37,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="known trajectories each quick update replays (default: the console's); "
         "-1: a full fine-tune on every trajectory",
     )
+    s.add_argument(
+        "--replay-once",
+        action="store_true",
+        help="draw the replay once for the whole update (default: afresh each epoch, the "
+        "console's)",
+    )
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--support", choices=("elastomer", "pla"), default="elastomer")
     s.add_argument("--work", type=Path, default=None, help="keep the copy and models here")
@@ -60,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         epochs=args.epochs,
         replay=replay,
+        replay_each_epoch=not args.replay_once,
         support=args.support,
         work=args.work,
         test_data=args.test_data,

@@ -47,7 +47,7 @@ import numpy as np
 from smi_console.classes import CLASS_SLUGS
 from smi_console.errors import ConfigError, StoreError
 from smi_console.loop.client import ConsoleAPIError, ConsoleClient
-from smi_console.server.routers.train import QUICK_REPLAY
+from smi_console.server.routers.train import QUICK_REPLAY, QUICK_REPLAY_EACH_EPOCH
 
 Support = Literal["elastomer", "pla"]
 HOLD_S = 3.75  # one motion: a trajectory's length (375 steps at 100 Hz)
@@ -71,6 +71,7 @@ class LoopConfig:
         seed: the person's choices, the console's sensors and the held-out set.
         epochs: each retrain's epochs (``None``: the console's default).
         replay: known trajectories a quick update replays (``None``: a full fine-tune).
+        replay_each_epoch: draw them afresh each epoch (else once for the update).
         support: the patches' support.
         work: where the copy, the registry and the held-out set go (default: a temporary
             folder, removed at the end).
@@ -87,6 +88,7 @@ class LoopConfig:
     seed: int = 0
     epochs: int | None = None
     replay: int | None = QUICK_REPLAY
+    replay_each_epoch: bool = QUICK_REPLAY_EACH_EPOCH
     support: Support = "elastomer"
     work: Path | None = None
     test_data: Path | None = None
@@ -386,7 +388,11 @@ def retrain(client: ConsoleClient, cfg: LoopConfig) -> dict:
     Raises:
         ConsoleAPIError: the retrain failed.
     """
-    body: dict[str, object] = {"fine_tune": True, "replay": cfg.replay}
+    body: dict[str, object] = {
+        "fine_tune": True,
+        "replay": cfg.replay,
+        "replay_each_epoch": cfg.replay_each_epoch,
+    }
     if cfg.epochs is not None:
         body["epochs"] = cfg.epochs
     client.post("/api/train", body)

@@ -68,6 +68,9 @@ def test_two_rounds_through_the_console(start: tuple[Path, Path], tmp_path: Path
     assert all(r.meta.operator == "erin" and r.meta.source == "recorded" for r in new)
     assert {r.label for r in new} <= set(LIVE)
     assert [r.recordings for r in result.rounds] == [0, 3, 6]
+    candidate = tmp_path / "work" / "models" / str(result.rounds[1].candidate) / "model.json"
+    replay = json.loads(candidate.read_text())["metrics"]["replay"]
+    assert replay["each_epoch"] is True and replay["replayed"] <= 6  # drawn afresh each epoch
     assert len(new) == result.rounds[-1].recordings == 6
     corrections = [r for r in new if "correction" in r.meta.tags]
     assert len(corrections) == sum(r.corrections for r in result.rounds)
