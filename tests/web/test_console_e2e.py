@@ -146,7 +146,12 @@ class Flow:
             return f if f is not None and "/viser/" in f.url else None
 
         view = until(frame, 30, "the 3D view's frame")
-        view.wait_for_selector("canvas", timeout=30_000)  # viser drew its scene
+        # viser drew its scene: a canvas with a size (the first one stays 0x0 until the
+        # layout settles, which on a slow CPU under the suite's load took over 30 s)
+        view.wait_for_function(
+            "() => [...document.querySelectorAll('canvas')].some(c => c.width > 0 && c.height > 0)",
+            timeout=90_000,
+        )
         fps = view.evaluate(FPS_PROBE)  # the page's render loop, behind the cap
         assert 3 < fps <= 1.1 * self.state.config.view_fps, fps
         # one heatmap modality for the page and the 3D view, both ways
