@@ -18,6 +18,10 @@ ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "console"
 
 HAVE_CHROMIUM = shutil.which("chromium") is not None or Path(CHROMIUM).exists()
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+# A page on software WebGL shares 2 slow cores with the live loop: every bound of a
+# browser test is 3x what a quiet fast machine needs (CI once missed 30 s ones).
+TIMEOUT_SCALE = 3.0
+PAGE_TIMEOUT_MS = 120_000  # Playwright's default for every call on a page (its own: 30 s)
 
 # the marks of a browser test (skipped off CI without Debian's chromium)
 MARKS = [
@@ -31,7 +35,9 @@ MARKS = [
 
 
 def until(cond: Callable[[], object], timeout: float, what: str) -> object:
-    """``cond()`` once it is truthy, polled every 0.2 s; fails after ``timeout`` s."""
+    """``cond()`` once it is truthy, polled every 0.2 s; fails after ``timeout`` s times
+    TIMEOUT_SCALE (a bound, never a wait: a passing test returns as soon as it holds)."""
+    timeout *= TIMEOUT_SCALE
     t0 = time.monotonic()
     while True:
         v = cond()
@@ -56,6 +62,9 @@ def browser_page(width: int = 1400, height: int = 1000) -> Iterator:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         try:
             page = browser.new_page(viewport={"width": width, "height": height})
+            # software WebGL on a small CI machine: a scene change compiles its shaders on
+            # the CPU, and a screenshot or a locator can wait that long (30 s was not enough)
+            page.set_default_timeout(PAGE_TIMEOUT_MS)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.on("dialog", lambda d: (errors.append("dialog: " + d.message), d.dismiss()))
             yield page

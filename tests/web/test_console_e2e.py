@@ -136,7 +136,7 @@ class Flow:
 
     def open(self) -> None:
         self.page.goto(self.console.url)
-        self.page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        self.page.wait_for_selector("body[data-ready='1']")
         until(self.last, 30, "the first stream message")
         src = self.page.get_attribute("#viser", "src")
         assert src.startswith("/viser/?websocket="), src  # through the console's relay
@@ -150,7 +150,7 @@ class Flow:
         # layout settles, which on a slow CPU under the suite's load took over 30 s)
         view.wait_for_function(
             "() => [...document.querySelectorAll('canvas')].some(c => c.width > 0 && c.height > 0)",
-            timeout=90_000,
+            timeout=180_000,
         )
         fps = view.evaluate(FPS_PROBE)  # the page's render loop, behind the cap
         assert 3 < fps <= 1.1 * self.state.config.view_fps, fps
@@ -349,7 +349,7 @@ class Flow:
         page.select_option("#tr-preset", "quick")
         page.uncheck("#tr-finetune")
         page.click("#btn-train")
-        page.wait_for_selector("#tr-state[data-state='done']", timeout=240_000)
+        page.wait_for_selector("#tr-state[data-state='done']", timeout=480_000)
         assert page.evaluate("document.getElementById('tr-progress').value") == epochs
         page.wait_for_selector("#tr-result:not(.hidden)")
         # the curves are a uPlot chart with axes and a legend (loss, val ACC)

@@ -41,7 +41,7 @@ def _task(page) -> dict:
 def test_a_task_runs_to_success_in_the_browser(console) -> None:
     with browser_page() as page:
         page.goto(console.url)
-        page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        page.wait_for_selector("body[data-ready='1']")
         panel = page.locator("#task-panel")
         assert panel.get_attribute("data-task") == "none"
         assert page.is_disabled("#btn-demo")  # nothing to run in the plain scene

@@ -100,7 +100,7 @@ def test_the_console_records_from_a_udp_skin_and_shows_its_health(udp_console) -
     state = console.state
     with browser_page() as page:
         page.goto(console.url)
-        page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+        page.wait_for_selector("body[data-ready='1']")
         pill = page.locator("#pill-source")
         until(lambda: "Hz" in pill.inner_text(), 20, "the stream's rate in the header")
         assert f"udp://127.0.0.1:{port}" in pill.inner_text()
