@@ -5,8 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+import mujoco
 import numpy as np
 
+from smi_console.control.frames import command_rotation
 from smi_console.skin.frame import Side
 
 from .view import TaskView
@@ -55,6 +57,29 @@ def gripper_done(view: TaskView, side: Side, goal: GripperGoal) -> bool:
 def ee_error(view: TaskView, side: Side, target: np.ndarray) -> np.ndarray:
     """``(3,)`` what is left to go, in ``side``'s command frame (m)."""
     return view.to_command_frame(side, np.asarray(target) - view.ee[side])
+
+
+def rotation_between(start: np.ndarray, end: np.ndarray, side: Side) -> np.ndarray:
+    """``(3,)`` the rotation (axis times angle, rad) that turns orientation ``start`` into
+    ``end`` (``(3, 3)``, base frame), in ``side``'s angular command axes: the ``wx, wy,
+    wz`` that would drive it (:mod:`smi_console.control.frames`)."""
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(end @ start.T).ravel())
+    if q[0] < 0.0:
+        q = -q
+    angle = 2.0 * float(np.arctan2(np.linalg.norm(q[1:]), q[0]))
+    n = float(np.linalg.norm(q[1:]))
+    w = q[1:] / n * angle if n > 1e-12 else np.zeros(3)
+    _, a_w = command_rotation(side)
+    return a_w.T @ w
+
+
+def tilt_error(view: TaskView, side: Side) -> np.ndarray:
+    """``(3,)`` what is left to turn to bring ``side``'s gripper back to its home
+    orientation, in its angular command axes (rad); zeros where the view has none."""
+    if side not in view.ee_rot or side not in view.home_rot:
+        return np.zeros(3)
+    return rotation_between(view.ee_rot[side], view.home_rot[side], side)
 
 
 def reached(view: TaskView, goal: Goal) -> bool:

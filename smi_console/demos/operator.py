@@ -4,8 +4,11 @@ the simulated hand and lets go when the robot got there, or when it does somethi
 It acts only through the skin. It knows the mapping as a trained user does (which motion
 on which patch moves what, from ``mapping.toml``), not the classifier's output: it judges
 by what the robot does. One motion at a time: the largest remaining error first (the
-grippers, then the base, then the end effectors' axes), held until the remaining error
-is what the robot will still travel in the operator's reaction time, then released.
+grippers, then the base, then a gripper turned away from its home orientation, then the
+end effectors' axes), held until the remaining error is what the robot will still travel
+in the operator's reaction time, then released. Orientation is never a task's goal: the
+operator keeps the grippers at their home orientation, and turns one back (a Grab
+motion) when a misread command has turned it by more than ``tilt_deg``.
 
 The numbers of :class:`OperatorConfig` are assumptions (no source measures how people
 teleoperate through this skin); the reaction time is of the order of a simple visual
@@ -22,10 +25,10 @@ import numpy as np
 from smi_console.control.mapping import COMMAND_NAMES, MappingConfig
 from smi_console.skin.frame import SIDES, Side
 
-from .goals import Goal, ee_error, gripper_done
+from .goals import Goal, ee_error, gripper_done, rotation_between, tilt_error
 from .view import TaskView
 
-ActionKind = Literal["ee", "gripper", "base"]
+ActionKind = Literal["ee", "tilt", "gripper", "base"]  # tilt: turn a gripper back
 Verdict = Literal["go", "done", "wrong", "stuck", "timeout", "lost"]  # lost: the step's
 # precondition failed (a grip slipped), the operator starts the step over (task.Step)
 
@@ -51,6 +54,9 @@ class OperatorConfig:
             before the operator takes hold again: its reaction time and telling a slip
             from the fingers' flex under load (they spread for ~0.5 s as a push starts on
             *Push cart* and close again on the grip).
+        tilt_deg: a gripper turned this far from its home orientation is turned back
+            before the arm moves on (a tilt plain to see on a 10 cm gripper: 2.6 cm at
+            its tips); it counts as back within half of it.
     """
 
     profile: str = "alice"
@@ -64,6 +70,7 @@ class OperatorConfig:
     fine_m: float = 0.05
     fine_force: float = 0.4
     lost_after_s: float = 1.0
+    tilt_deg: float = 15.0
 
 
 @dataclass(frozen=True)
@@ -113,6 +120,9 @@ class SimulatedOperator:
                 return Action(SIDES, (motion, motion), "base", i, (sign, sign))
         if not goal.ee:
             return None
+        tilt = self._tilt(view, tuple(s for s, _ in goal.ee))
+        if tilt is not None:
+            return tilt
         errors = {s: ee_error(view, s, p) for s, p in goal.ee}
         side, axis = max(
             ((s, int(np.argmax(np.abs(e)))) for s, e in errors.items()),
@@ -128,6 +138,19 @@ class SimulatedOperator:
         command = COMMAND_NAMES[axis]
         motions = tuple(_motion(m, command, g) for g in signs)
         return Action(sides, motions, "ee", axis, signs)
+
+    def _tilt(self, view: TaskView, sides: tuple[Side, ...]) -> Action | None:
+        """The Grab motion that turns the most tilted of ``sides``' grippers back toward
+        its home orientation, about its largest axis; ``None`` if none is past
+        ``tilt_deg``."""
+        tilts = {s: tilt_error(view, s) for s in sides}
+        side = max(tilts, key=lambda s: float(np.linalg.norm(tilts[s])))
+        if np.degrees(np.linalg.norm(tilts[side])) <= self.config.tilt_deg:
+            return None
+        axis = int(np.argmax(np.abs(tilts[side])))
+        sign = float(np.sign(tilts[side][axis]))
+        command = COMMAND_NAMES[3 + axis]
+        return Action((side,), (_motion(self.mapping, command, sign),), "tilt", 3 + axis, (sign,))
 
     def touch(self, view: TaskView, goal: Goal | None, action: Action) -> float:
         """The force level for ``action``: lighter for a short move (a person eases off for
@@ -165,6 +188,15 @@ class Attempt:
             k = 0 if a.sides[0] == "left" else 1
             moved = float(view.gripper[k] - self.start.gripper[k]) * a.signs[0]
             return 0.0, moved, 0.0
+        if a.kind == "tilt":
+            side, sign, axis = a.sides[0], a.signs[0], a.command - 3
+            e = tilt_error(view, side)
+            d = rotation_between(self.start.ee_rot[side], view.ee_rot[side], side)
+            return (
+                float(e[axis] * sign),
+                float(d[axis] * sign),
+                float(np.linalg.norm(np.delete(d, axis))),
+            )
         if a.kind == "base":
             assert self.goal.base_x is not None
             left = (self.goal.base_x - float(view.base[0])) * a.signs[0]
@@ -192,15 +224,19 @@ class Attempt:
                 return "done"
         else:
             speed = self._speed()
-            tol = self.goal.tolerance_m if a.kind == "ee" else self.goal.base_tolerance_m
+            tol = {
+                "ee": self.goal.tolerance_m,
+                "tilt": float(np.radians(cfg.tilt_deg)),
+                "base": self.goal.base_tolerance_m,
+            }[a.kind]
             if left <= max(0.5 * tol, speed * cfg.lead_s):
                 return "done"
         if elapsed > cfg.max_motion_s:
             return "timeout"
         if elapsed > cfg.judge_after_s:
-            wrong = cfg.wrong_m if a.kind != "base" else 2.5 * cfg.wrong_m
-            if a.kind == "gripper":
-                wrong = 0.004
+            wrong = {"ee": cfg.wrong_m, "base": 2.5 * cfg.wrong_m, "gripper": 0.004}.get(
+                a.kind, 0.5 * float(np.radians(cfg.tilt_deg))
+            )
             if moved < -wrong or off > 1.5 * wrong:
                 return "wrong"
             if self._stalled(view.t, elapsed):
@@ -222,5 +258,5 @@ class Attempt:
         if elapsed < self.config.judge_after_s + self.config.stuck_s:
             return False
         window = [m for tt, m, _ in self._track if tt >= t - self.config.stuck_s]
-        need = 0.002 if self.action.kind != "base" else 0.01
+        need = {"base": 0.01, "tilt": float(np.radians(1.0))}.get(self.action.kind, 0.002)
         return (max(window) - min(window)) < need if window else True

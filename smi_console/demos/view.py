@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -28,6 +28,10 @@ class TaskView:
         bodies: body name -> world position (m) of each task body the view tracks.
         sites: site name -> world position (m).
         joints: joint name -> position (m or rad).
+        ee_rot: side -> ``(3, 3)`` orientation of the end effector in the base frame
+            (empty: the view does not say, and the operator does not judge it).
+        home_rot: side -> ``(3, 3)`` its orientation at the robot's ``home`` keyframe in
+            the base frame: the orientation the operator keeps the grippers at.
     """
 
     t: float
@@ -40,6 +44,8 @@ class TaskView:
     bodies: dict[str, np.ndarray]
     sites: dict[str, np.ndarray]
     joints: dict[str, float]
+    ee_rot: dict[Side, np.ndarray] = field(default_factory=dict)
+    home_rot: dict[Side, np.ndarray] = field(default_factory=dict)
 
     def to_command_frame(self, side: Side, world: np.ndarray) -> np.ndarray:
         """A world displacement expressed in ``side``'s command frame (x forward, y up,
@@ -48,6 +54,24 @@ class TaskView:
         to_base = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
         a_v, _ = command_rotation(side)
         return a_v.T @ (to_base @ np.asarray(world, np.float64))
+
+
+def _mat(quat: np.ndarray) -> np.ndarray:
+    m = np.empty(9)
+    mujoco.mju_quat2Mat(m, np.asarray(quat, np.float64))
+    return m.reshape(3, 3)
+
+
+def home_orientations(model: mujoco.MjModel) -> dict[Side, np.ndarray]:
+    """Each end effector's orientation in the base frame at the model's ``home``
+    keyframe (at the model's default pose where it has none)."""
+    data = mujoco.MjData(model)
+    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(model, data, key)
+    mujoco.mj_forward(model, data)
+    base = data.xmat[model.body("base").id].reshape(3, 3)
+    return {s: base.T @ data.site_xmat[model.site(f"{s}_ee").id].reshape(3, 3) for s in SIDES}
 
 
 def _yaw(quat: np.ndarray) -> float:
@@ -76,6 +100,7 @@ class Observer:
         self._sites = {n: model.site(n).id for n in sites}
         self._joints = {n: int(model.joint(n).qposadr[0]) for n in joints}
         self._fingers = [int(model.joint(f"{s}_gripper_joint").qposadr[0]) for s in SIDES]
+        self._home = home_orientations(model)
 
     def __call__(self, snap: Snapshot, data: mujoco.MjData) -> TaskView:
         """The view at ``snap``'s tick (``data``: the scene's data at that tick)."""
@@ -90,4 +115,6 @@ class Observer:
             bodies={n: data.xpos[i].copy() for n, i in self._bodies.items()},
             sites={n: data.site_xpos[i].copy() for n, i in self._sites.items()},
             joints={n: float(data.qpos[a]) for n, a in self._joints.items()},
+            ee_rot={s: _mat(snap.base[1]).T @ _mat(snap.ee[s][1]) for s in SIDES},
+            home_rot=self._home,
         )

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from smi_console.cli import main
+from smi_console.demos.goals import tilt_error
 from smi_console.demos.runner import DemoConfig, run_demo
 from smi_console.demos.tasks import get_task
 from smi_console.episodes import read_episodes
@@ -60,10 +61,12 @@ def test_move_the_box_with_both_arms_synchronised_with_the_oracle() -> None:
     task = get_task("box")
     heights: list[float] = []
     locked: list[bool] = []
+    tilts: list[float] = []
 
     def on_tick(s, v, n, sc) -> None:
         heights.append(float(v.bodies["box"][2]))
         locked.append(s.base_locked)
+        tilts.append(max(float(np.linalg.norm(tilt_error(v, side))) for side in v.home_rot))
 
     r = run_demo(task, DemoConfig(seed=1), on_tick=on_tick)
     assert r.success, r.summary()
@@ -74,3 +77,7 @@ def test_move_the_box_with_both_arms_synchronised_with_the_oracle() -> None:
         (m.t0, m.t1) for m in both if m.side == "right"
     }  # at least one motion on both patches at once
     assert max(heights) - heights[0] > 0.03  # carried, not pushed along the table
+    # the grippers start at their home orientation (the operator's reference), and with
+    # no misread nothing turns them: the operator never had to turn one back
+    assert np.degrees(tilts[0]) < 3.0, np.degrees(tilts[0])
+    assert not any(m.motion.startswith("grab") for m in r.motions)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smi_console.control.mapping import MappingConfig
-from smi_console.demos.goals import Goal, gripper_done, reached
+from smi_console.control.frames import twist_in_base
+from smi_console.control.mapping import COMMAND_NAMES, MappingConfig
+from smi_console.demos.goals import Goal, gripper_done, reached, tilt_error
 from smi_console.demos.operator import Attempt, OperatorConfig, SimulatedOperator
 from smi_console.demos.report import aggregate, wilson
 from smi_console.demos.view import TaskView
@@ -14,8 +15,24 @@ from smi_console.demos.view import TaskView
 EE = {"left": np.array([0.7, 0.16, 0.75]), "right": np.array([0.7, -0.16, 0.75])}
 
 
-def view(t: float = 0.0, ee=None, gripper=(0.02, 0.02), target=(0.02, 0.02), base=(0, 0, 0)):
+def _rot(axis, deg: float) -> np.ndarray:
+    """The rotation by ``deg`` about ``axis`` (base frame)."""
+    import mujoco
+
+    q, m = np.empty(4), np.empty(9)
+    mujoco.mju_axisAngle2Quat(q, np.asarray(axis, float) / np.linalg.norm(axis), np.radians(deg))
+    mujoco.mju_quat2Mat(m, q)
+    return m.reshape(3, 3)
+
+
+HOME = {"left": _rot([0, 1, 0], 23.0), "right": _rot([0, 1, 0], 23.0)}  # fingers 23 deg down
+
+
+def view(
+    t: float = 0.0, ee=None, gripper=(0.02, 0.02), target=(0.02, 0.02), base=(0, 0, 0), *, rot=None
+):
     ee = ee or EE
+    rot = rot or {}
     return TaskView(
         t=t,
         ee={s: np.asarray(p, float) for s, p in ee.items()},
@@ -27,6 +44,8 @@ def view(t: float = 0.0, ee=None, gripper=(0.02, 0.02), target=(0.02, 0.02), bas
         bodies={},
         sites={},
         joints={},
+        ee_rot={s: rot.get(s, np.eye(3)) @ HOME[s] for s in ("left", "right")},
+        home_rot=HOME,
     )
 
 
@@ -107,6 +126,51 @@ def test_the_operator_lets_go_near_the_target_and_when_the_robot_goes_the_wrong_
     for t in np.arange(0, t_stuck, 0.1):
         verdict = c.watch(view(float(t)))
     assert verdict == "stuck"
+
+
+def _angle(r: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, -1, 0), (0, 0, 1), (1, 1, 0)])
+def test_a_turned_gripper_is_turned_back_first_with_the_grab_that_undoes_it(
+    operator, side, axis
+) -> None:
+    """A misread Grab turned a gripper 40 deg: the operator's Grab motion, through the
+    mapping's class table and the side's command frame, turns it back toward home (the
+    IK turns its target by exp(w dt), w in base axes); the arm's move waits."""
+    turned = view(rot={side: _rot(axis, 40.0)})
+    goal = Goal("t", ee=((side, EE[side] + np.array([0.1, 0, 0])),))
+    action = operator.decide(turned, goal)
+    assert action is not None and action.kind == "tilt" and action.sides == (side,)
+    assert action.motion.startswith("grab-")
+    i = action.command
+    assert COMMAND_NAMES[i] in ("wx", "wy", "wz")
+    table = operator.mapping.positive if action.signs[0] > 0 else operator.mapping.negative
+    assert table[i] == action.motion
+    cmd = np.zeros(8)
+    cmd[i] = action.signs[0]
+    w = twist_in_base(cmd, side)[3:]
+    before = _angle(turned.ee_rot[side] @ HOME[side].T)
+    after = _angle(_rot(w, 5.0) @ turned.ee_rot[side] @ HOME[side].T)
+    assert before == pytest.approx(40.0, abs=0.01) and after < before - 2.0
+    # the remaining tilt, in the command axes, is what the Grab drives down
+    assert np.degrees(np.linalg.norm(tilt_error(turned, side))) == pytest.approx(40.0, abs=0.01)
+
+
+def test_a_small_tilt_is_left_alone_and_a_turn_back_ends_within_half_the_tilt(operator) -> None:
+    cfg = OperatorConfig()
+    goal = Goal("t", ee=(("right", EE["right"] + [0.1, 0, 0]),))
+    slight = view(rot={"right": _rot([1, 0, 0], 0.9 * cfg.tilt_deg)})
+    assert operator.decide(slight, goal).motions == ("torque-right",)  # the arm's move
+    turned = view(rot={"right": _rot([1, 0, 0], 40.0)})
+    a = Attempt(operator.decide(turned, goal), goal, turned, cfg)
+    assert a.watch(view(0.5, rot={"right": _rot([1, 0, 0], 30.0)})) == "go"
+    assert a.watch(view(1.0, rot={"right": _rot([1, 0, 0], 0.4 * cfg.tilt_deg)})) == "done"
+    b = Attempt(operator.decide(turned, goal), goal, turned, cfg)
+    worse = view(cfg.judge_after_s + 0.1, rot={"right": _rot([1, 0, 0], 50.0)})
+    assert b.watch(worse) == "wrong"  # turned further: the classifier misread the Grab
 
 
 def test_wilson_interval_and_the_summary() -> None:
