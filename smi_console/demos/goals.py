@@ -76,10 +76,15 @@ def rotation_between(start: np.ndarray, end: np.ndarray, side: Side) -> np.ndarr
 
 def tilt_error(view: TaskView, side: Side) -> np.ndarray:
     """``(3,)`` what is left to turn to bring ``side``'s gripper back to its home
-    orientation, in its angular command axes (rad); zeros where the view has none."""
-    if side not in view.ee_rot or side not in view.home_rot:
+    orientation, in its angular command axes (rad); zeros where the view has none.
+
+    Judged on the orientation the commands have given it (its IK target's, what a misread
+    turns): under a contact the gripper tilts with no command, and turning the command
+    against that would leave it turned once the contact ends (*Push cart*, seed 3: the
+    hand on the item tilted the gripper 18 deg, and a turn back left it 12 deg off)."""
+    if side not in view.target_rot or side not in view.home_rot:
         return np.zeros(3)
-    return rotation_between(view.ee_rot[side], view.home_rot[side], side)
+    return rotation_between(view.target_rot[side], view.home_rot[side], side)
 
 
 def reached(view: TaskView, goal: Goal) -> bool:

@@ -191,7 +191,7 @@ class Attempt:
         if a.kind == "tilt":
             side, sign, axis = a.sides[0], a.signs[0], a.command - 3
             e = tilt_error(view, side)
-            d = rotation_between(self.start.ee_rot[side], view.ee_rot[side], side)
+            d = rotation_between(self.start.target_rot[side], view.target_rot[side], side)
             return (
                 float(e[axis] * sign),
                 float(d[axis] * sign),

@@ -28,10 +28,12 @@ class TaskView:
         bodies: body name -> world position (m) of each task body the view tracks.
         sites: site name -> world position (m).
         joints: joint name -> position (m or rad).
-        ee_rot: side -> ``(3, 3)`` orientation of the end effector in the base frame
-            (empty: the view does not say, and the operator does not judge it).
-        home_rot: side -> ``(3, 3)`` its orientation at the robot's ``home`` keyframe in
-            the base frame: the orientation the operator keeps the grippers at.
+        target_rot: side -> ``(3, 3)`` orientation of its IK target in the base frame:
+            the turn the commands have given the gripper, which it follows within a few
+            degrees in free space (empty: the view does not say, and the operator does
+            not judge it).
+        home_rot: side -> ``(3, 3)`` the end effector's orientation at the robot's
+            ``home`` keyframe in the base frame: the one the operator keeps the grippers at.
     """
 
     t: float
@@ -44,7 +46,7 @@ class TaskView:
     bodies: dict[str, np.ndarray]
     sites: dict[str, np.ndarray]
     joints: dict[str, float]
-    ee_rot: dict[Side, np.ndarray] = field(default_factory=dict)
+    target_rot: dict[Side, np.ndarray] = field(default_factory=dict)
     home_rot: dict[Side, np.ndarray] = field(default_factory=dict)
 
     def to_command_frame(self, side: Side, world: np.ndarray) -> np.ndarray:
@@ -115,6 +117,6 @@ class Observer:
             bodies={n: data.xpos[i].copy() for n, i in self._bodies.items()},
             sites={n: data.site_xpos[i].copy() for n, i in self._sites.items()},
             joints={n: float(data.qpos[a]) for n, a in self._joints.items()},
-            ee_rot={s: _mat(snap.base[1]).T @ _mat(snap.ee[s][1]) for s in SIDES},
+            target_rot={s: _mat(snap.base[1]).T @ _mat(snap.targets[s][1]) for s in SIDES},
             home_rot=self._home,
         )

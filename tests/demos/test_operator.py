@@ -44,7 +44,7 @@ def view(
         bodies={},
         sites={},
         joints={},
-        ee_rot={s: rot.get(s, np.eye(3)) @ HOME[s] for s in ("left", "right")},
+        target_rot={s: rot.get(s, np.eye(3)) @ HOME[s] for s in ("left", "right")},
         home_rot=HOME,
     )
 
@@ -152,8 +152,8 @@ def test_a_turned_gripper_is_turned_back_first_with_the_grab_that_undoes_it(
     cmd = np.zeros(8)
     cmd[i] = action.signs[0]
     w = twist_in_base(cmd, side)[3:]
-    before = _angle(turned.ee_rot[side] @ HOME[side].T)
-    after = _angle(_rot(w, 5.0) @ turned.ee_rot[side] @ HOME[side].T)
+    before = _angle(turned.target_rot[side] @ HOME[side].T)
+    after = _angle(_rot(w, 5.0) @ turned.target_rot[side] @ HOME[side].T)
     assert before == pytest.approx(40.0, abs=0.01) and after < before - 2.0
     # the remaining tilt, in the command axes, is what the Grab drives down
     assert np.degrees(np.linalg.norm(tilt_error(turned, side))) == pytest.approx(40.0, abs=0.01)
