@@ -63,27 +63,23 @@ def rotation_between(start: np.ndarray, end: np.ndarray, side: Side) -> np.ndarr
     """``(3,)`` the rotation (axis times angle, rad) that turns orientation ``start`` into
     ``end`` (``(3, 3)``, base frame), in ``side``'s angular command axes: the ``wx, wy,
     wz`` that would drive it (:mod:`smi_console.control.frames`)."""
-    q = np.empty(4)
+    q, w = np.empty(4), np.empty(3)
     mujoco.mju_mat2Quat(q, np.ascontiguousarray(end @ start.T).ravel())
-    if q[0] < 0.0:
-        q = -q
-    angle = 2.0 * float(np.arctan2(np.linalg.norm(q[1:]), q[0]))
-    n = float(np.linalg.norm(q[1:]))
-    w = q[1:] / n * angle if n > 1e-12 else np.zeros(3)
+    mujoco.mju_quat2Vel(w, q, 1.0)  # the shorter way round, as the IK measures its lead
     _, a_w = command_rotation(side)
     return a_w.T @ w
 
 
 def tilt_error(view: TaskView, side: Side) -> np.ndarray:
     """``(3,)`` what is left to turn to bring ``side``'s gripper back to its home
-    orientation, in its angular command axes (rad); zeros where the view has none.
+    orientation, in its angular command axes (rad).
 
     Judged on the orientation the commands have given it (its IK target's, what a misread
     turns): under a contact the gripper tilts with no command, and turning the command
     against that would leave it turned once the contact ends (*Push cart*, seed 3: the
-    hand on the item tilted the gripper 18 deg, and a turn back left it 12 deg off)."""
-    if side not in view.target_rot or side not in view.home_rot:
-        return np.zeros(3)
+    hand on the item tilted the gripper 18 deg, and a turn back left it 12 deg off). Only
+    in part: the IK keeps its target within ``max_lead_rad`` of the gripper, so a contact
+    that turns the gripper further drags the target along (docs/demos.md)."""
     return rotation_between(view.target_rot[side], view.home_rot[side], side)
 
 

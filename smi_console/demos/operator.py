@@ -29,6 +29,7 @@ from .goals import Goal, ee_error, gripper_done, rotation_between, tilt_error
 from .view import TaskView
 
 ActionKind = Literal["ee", "tilt", "gripper", "base"]  # tilt: turn a gripper back
+WX = COMMAND_NAMES.index("wx")  # the first angular command: a tilt action's is WX + axis
 Verdict = Literal["go", "done", "wrong", "stuck", "timeout", "lost"]  # lost: the step's
 # precondition failed (a grip slipped), the operator starts the step over (task.Step)
 
@@ -55,8 +56,9 @@ class OperatorConfig:
             from the fingers' flex under load (they spread for ~0.5 s as a push starts on
             *Push cart* and close again on the grip).
         tilt_deg: a gripper turned this far from its home orientation is turned back
-            before the arm moves on (a tilt plain to see on a 10 cm gripper: 2.6 cm at
-            its tips); it counts as back within half of it.
+            before the arm moves on (a tilt plain to see: at 15 deg the fingertips, 15.5 cm
+            from the wrist joint in robot.xml, move 4 cm); it counts as back within half
+            of it.
     """
 
     profile: str = "alice"
@@ -149,8 +151,8 @@ class SimulatedOperator:
             return None
         axis = int(np.argmax(np.abs(tilts[side])))
         sign = float(np.sign(tilts[side][axis]))
-        command = COMMAND_NAMES[3 + axis]
-        return Action((side,), (_motion(self.mapping, command, sign),), "tilt", 3 + axis, (sign,))
+        command = COMMAND_NAMES[WX + axis]
+        return Action((side,), (_motion(self.mapping, command, sign),), "tilt", WX + axis, (sign,))
 
     def touch(self, view: TaskView, goal: Goal | None, action: Action) -> float:
         """The force level for ``action``: lighter for a short move (a person eases off for
@@ -189,7 +191,7 @@ class Attempt:
             moved = float(view.gripper[k] - self.start.gripper[k]) * a.signs[0]
             return 0.0, moved, 0.0
         if a.kind == "tilt":
-            side, sign, axis = a.sides[0], a.signs[0], a.command - 3
+            side, sign, axis = a.sides[0], a.signs[0], a.command - WX
             e = tilt_error(view, side)
             d = rotation_between(self.start.target_rot[side], view.target_rot[side], side)
             return (
@@ -234,9 +236,12 @@ class Attempt:
         if elapsed > cfg.max_motion_s:
             return "timeout"
         if elapsed > cfg.judge_after_s:
-            wrong = {"ee": cfg.wrong_m, "base": 2.5 * cfg.wrong_m, "gripper": 0.004}.get(
-                a.kind, 0.5 * float(np.radians(cfg.tilt_deg))
-            )
+            wrong = {
+                "ee": cfg.wrong_m,
+                "tilt": 0.5 * float(np.radians(cfg.tilt_deg)),
+                "base": 2.5 * cfg.wrong_m,
+                "gripper": 0.004,
+            }[a.kind]
             if moved < -wrong or off > 1.5 * wrong:
                 return "wrong"
             if self._stalled(view.t, elapsed):

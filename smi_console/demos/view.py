@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from smi_console.control.frames import command_rotation
 from smi_console.control.snapshot import Snapshot
+from smi_console.sim.rotation import matrix_from_quat
 from smi_console.skin.frame import SIDES, Side
 
 
@@ -30,8 +31,7 @@ class TaskView:
         joints: joint name -> position (m or rad).
         target_rot: side -> ``(3, 3)`` orientation of its IK target in the base frame:
             the turn the commands have given the gripper, which it follows within a few
-            degrees in free space (empty: the view does not say, and the operator does
-            not judge it).
+            degrees in free space.
         home_rot: side -> ``(3, 3)`` the end effector's orientation at the robot's
             ``home`` keyframe in the base frame: the one the operator keeps the grippers at.
     """
@@ -46,8 +46,8 @@ class TaskView:
     bodies: dict[str, np.ndarray]
     sites: dict[str, np.ndarray]
     joints: dict[str, float]
-    target_rot: dict[Side, np.ndarray] = field(default_factory=dict)
-    home_rot: dict[Side, np.ndarray] = field(default_factory=dict)
+    target_rot: dict[Side, np.ndarray]
+    home_rot: dict[Side, np.ndarray]
 
     def to_command_frame(self, side: Side, world: np.ndarray) -> np.ndarray:
         """A world displacement expressed in ``side``'s command frame (x forward, y up,
@@ -56,12 +56,6 @@ class TaskView:
         to_base = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
         a_v, _ = command_rotation(side)
         return a_v.T @ (to_base @ np.asarray(world, np.float64))
-
-
-def _mat(quat: np.ndarray) -> np.ndarray:
-    m = np.empty(9)
-    mujoco.mju_quat2Mat(m, np.asarray(quat, np.float64))
-    return m.reshape(3, 3)
 
 
 def home_orientations(model: mujoco.MjModel) -> dict[Side, np.ndarray]:
@@ -106,6 +100,7 @@ class Observer:
 
     def __call__(self, snap: Snapshot, data: mujoco.MjData) -> TaskView:
         """The view at ``snap``'s tick (``data``: the scene's data at that tick)."""
+        to_base = matrix_from_quat(snap.base[1]).T
         return TaskView(
             t=snap.t,
             ee={s: np.array(snap.ee[s][0]) for s in SIDES},
@@ -117,6 +112,6 @@ class Observer:
             bodies={n: data.xpos[i].copy() for n, i in self._bodies.items()},
             sites={n: data.site_xpos[i].copy() for n, i in self._sites.items()},
             joints={n: float(data.qpos[a]) for n, a in self._joints.items()},
-            target_rot={s: _mat(snap.base[1]).T @ _mat(snap.targets[s][1]) for s in SIDES},
+            target_rot={s: to_base @ matrix_from_quat(snap.targets[s][1]) for s in SIDES},
             home_rot=self._home,
         )

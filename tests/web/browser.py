@@ -20,7 +20,7 @@ HAVE_CHROMIUM = shutil.which("chromium") is not None or Path(CHROMIUM).exists()
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 # A page on software WebGL shares 2 slow cores with the live loop: every bound of a
 # browser test is 3x what a quiet fast machine needs (CI once missed 30 s ones).
-TIMEOUT_SCALE = 3.0
+TIMEOUT_SCALE = 3  # (an int: Playwright takes the scaled milliseconds as they are)
 PAGE_TIMEOUT_MS = 120_000  # Playwright's default for every call on a page (its own: 30 s)
 
 # the marks of a browser test (skipped off CI without Debian's chromium)

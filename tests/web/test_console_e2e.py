@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from smi_console.classes import CLASS_SLUGS
-from tests.web.browser import ARTIFACTS, MARKS, browser_page, until
+from tests.web.browser import ARTIFACTS, MARKS, TIMEOUT_SCALE, browser_page, until
 
 pytestmark = MARKS
 
@@ -150,7 +150,7 @@ class Flow:
         # layout settles, which on a slow CPU under the suite's load took over 30 s)
         view.wait_for_function(
             "() => [...document.querySelectorAll('canvas')].some(c => c.width > 0 && c.height > 0)",
-            timeout=180_000,
+            timeout=60_000 * TIMEOUT_SCALE,
         )
         fps = view.evaluate(FPS_PROBE)  # the page's render loop, behind the cap
         assert 3 < fps <= 1.1 * self.state.config.view_fps, fps
@@ -349,7 +349,7 @@ class Flow:
         page.select_option("#tr-preset", "quick")
         page.uncheck("#tr-finetune")
         page.click("#btn-train")
-        page.wait_for_selector("#tr-state[data-state='done']", timeout=480_000)
+        page.wait_for_selector("#tr-state[data-state='done']", timeout=160_000 * TIMEOUT_SCALE)
         assert page.evaluate("document.getElementById('tr-progress').value") == epochs
         page.wait_for_selector("#tr-result:not(.hidden)")
         # the curves are a uPlot chart with axes and a legend (loss, val ACC)
